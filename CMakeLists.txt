@@ -29,6 +29,7 @@ include_directories(${PROJECT_SOURCE_DIR})
 file(GLOB_RECURSE GENU_DATA_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/*.toml)
 
 add_subdirectory(engine)
+add_subdirectory(import)
 add_subdirectory(results)
 add_subdirectory(sweep)
 add_subdirectory(calibrate)

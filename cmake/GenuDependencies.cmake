@@ -5,6 +5,7 @@ find_package(Ceres 2.1 CONFIG REQUIRED)
 find_package(NLopt 2.7 CONFIG REQUIRED)
 find_package(tomlplusplus 3.3 CONFIG REQUIRED)
 find_package(CLI11 2.1 CONFIG REQUIRED)
+find_package(tinyxml2 9 CONFIG REQUIRED)
 # HDF5 ships no CMake package config on Debian 12; CMake's own FindHDF5 module finds it.
 find_package(HDF5 1.10 REQUIRED COMPONENTS C CXX)
 

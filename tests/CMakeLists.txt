@@ -13,6 +13,7 @@ function(genu_test name)
 endfunction()
 
 add_subdirectory(engine)
+add_subdirectory(import)
 add_subdirectory(results)
 add_subdirectory(sweep)
 add_subdirectory(calibrate)
