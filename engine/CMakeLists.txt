@@ -18,6 +18,7 @@ add_library(genu_engine
   polynomial_surface.cc
   settle.cc
   simulate.cc
+  stl.cc
   version.cc
   workspace.cc
   wrapping.cc

@@ -11,6 +11,7 @@ genu_test(engine_tests
     outputs_test.cc
     ligament_test.cc
     polynomial_surface_test.cc
+    stl_test.cc
     wrapping_test.cc
   LIBS genu_engine
   LABELS unit)
