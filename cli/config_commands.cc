@@ -35,8 +35,9 @@ int PrintConfig(const ConfigOptions& o) {
   Config config, defaults = Config::Defaults();
   try {
     config = o.Resolve();
+    config.ThrowIfProblems();
   } catch (const std::exception& e) {
-    std::cerr << "genu config: bad input: " << e.what() << "\n";
+    PrintBadInput("config", e);
     return kExitBadInput;
   }
   // The TOML itself, each key annotated with its unit and, when changed, its default.
@@ -66,7 +67,7 @@ int Check(const ConfigOptions& o) {
   try {
     BuildModel(o.Resolve());
   } catch (const std::exception& e) {
-    std::cerr << "genu check: bad input: " << e.what() << "\n";
+    PrintBadInput("check", e);
     return kExitBadInput;
   }
   std::cout << "genu check: " << (o.file.empty() ? "the embedded defaults" : o.file)
@@ -90,7 +91,8 @@ void RegisterConfigCommands(CLI::App& app) {
   CLI::App* check = app.add_subcommand(
       "check",
       "Validate a configuration (every key, type, range and combination) without "
-      "running it; exit 2 with one message naming the problem when it is invalid");
+      "running it; exit 2 with one line per problem (file, key, value, rule) when it is "
+      "invalid");
   check_options->Add(check, /*file_required=*/true);
   check->callback([check_options] { SetExitCode(Check(*check_options)); });
 }

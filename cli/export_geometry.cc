@@ -27,7 +27,7 @@ int RunExport(const ExportOptions& o) {
     }
     std::cout << "  " << o.folder << "/transforms.json\n";
   } catch (const std::exception& e) {
-    std::cerr << "genu export-geometry: bad input: " << e.what() << "\n";
+    PrintBadInput("export-geometry", e);
     return kExitBadInput;
   }
   return kExitOk;

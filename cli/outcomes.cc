@@ -40,7 +40,7 @@ int PrintOutcomes(const std::string& path, bool json) {
   try {
     for (const std::string& name : ListRuns(path)) runs.push_back(ReadRun(path, name));
   } catch (const std::exception& e) {
-    std::cerr << "genu outcomes: bad input: " << e.what() << "\n";
+    PrintBadInput("outcomes", e);
     return kExitBadInput;
   }
   if (json) {

@@ -27,7 +27,7 @@ int RunReport(const ReportOptions& o) {
       }
     }
   } catch (const std::exception& e) {
-    std::cerr << "genu report: bad input: " << e.what() << "\n";
+    PrintBadInput("report", e);
     return kExitBadInput;
   }
   try {

@@ -1,5 +1,8 @@
 #include "cli/run_config.h"
 
+#include <iostream>
+#include <sstream>
+
 namespace genu::cli {
 
 void ConfigOptions::Add(CLI::App* app, bool file_required) {
@@ -17,9 +20,17 @@ void ConfigOptions::Add(CLI::App* app, bool file_required) {
 
 Config ConfigOptions::Resolve() const {
   Config config = Config::Defaults();
+  config.CollectProblems();
   if (!file.empty()) config.MergeFile(file);
   for (const std::string& s : sets) config.Set(s);
   return config;
+}
+
+void PrintBadInput(std::string_view command, const std::exception& e) {
+  std::istringstream lines(e.what());
+  std::string line;
+  while (std::getline(lines, line))
+    std::cerr << "genu " << command << ": bad input: " << line << "\n";
 }
 
 }  // namespace genu::cli

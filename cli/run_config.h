@@ -5,7 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <exception>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/config.h"
@@ -16,8 +18,13 @@ struct ConfigOptions {
   std::string file;               // optional user configuration
   std::vector<std::string> sets;  // PATH=VALUE overrides, in order
   void Add(CLI::App* app, bool file_required);
-  Config Resolve() const;  // throws ConfigError
+  // The resolved configuration, collecting problems (Config::CollectProblems): the caller
+  // ends with BuildModel, which throws every problem at once, or with ThrowIfProblems.
+  Config Resolve() const;
 };
+
+// "genu COMMAND: bad input: PROBLEM" on stderr, one line per problem.
+void PrintBadInput(std::string_view command, const std::exception& e);
 
 inline constexpr int kExitOk = 0, kExitAbnormal = 1, kExitBadInput = 2;
 

@@ -30,7 +30,7 @@ int RunSimulate(const SimulateOptions& o) {
     config = o.config.Resolve();
     model = BuildModel(config);
   } catch (const std::exception& e) {
-    std::cerr << "genu simulate: bad input: " << e.what() << "\n";
+    PrintBadInput("simulate", e);
     return kExitBadInput;
   }
   // Refuse an unwritable output before spending time on the run.

@@ -2,10 +2,12 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "engine/embedded.h"
@@ -35,6 +37,11 @@ const char* KindName(const ConfigValue& v) {
     default:
       return "array of numbers";
   }
+}
+
+// "a number", "an array of numbers", ...
+std::string WithArticle(const ConfigValue& v) {
+  return std::string(v.index() == 3 ? "an " : "a ") + KindName(v);
 }
 
 std::string ValueText(const ConfigValue& v) {
@@ -78,27 +85,173 @@ ConfigValue FromToml(const toml::node& node, const std::string& path, const std:
                     "strings or arrays of numbers)");
 }
 
+// The leaves of a TOML table as (dotted path, value); a leaf of a kind genu does not use is
+// passed to `problem` and left out.
+template <typename OnProblem>
 void Flatten(const toml::table& table, const std::string& prefix, const std::string& source,
-             std::vector<std::pair<std::string, ConfigValue>>& out) {
+             std::vector<std::pair<std::string, ConfigValue>>& out, OnProblem&& problem) {
   for (const auto& [key, node] : table) {
     const std::string path =
         prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (const toml::table* sub = node.as_table()) {
-      Flatten(*sub, path, source, out);
+      Flatten(*sub, path, source, out, problem);
     } else {
-      out.emplace_back(path, FromToml(node, path, source));
+      try {
+        out.emplace_back(path, FromToml(node, path, source));
+      } catch (const ConfigError& e) {
+        problem(e.what());
+      }
     }
   }
 }
 
+// Sections whose keys depend on a type: each embedded file under `folder` is the template of
+// the type it declares in `<section>.type`; the defaults hold `default_type`'s template.
+struct TemplatedSection {
+  std::string_view section, folder, default_type;
+};
+constexpr TemplatedSection kTemplatedSections[] = {
+    {"implant", "data/implants/", "pcr"},
+    {"activity", "data/activities/", "deep_knee_bend"},
+};
+
+// Open member sets of a subject: members are named freely and carry the keys of the embedded
+// members. A file that sets subject.name defines a subject and brings its own sets.
+constexpr std::string_view kMemberSets[] = {"subject.ligaments", "subject.muscles",
+                                            "subject.wrapping"};
+
+struct Template {
+  std::string_view section;
+  std::string type;
+  std::string_view name, text;  // the embedded file, which lives for the program
+};
+
+// Every embedded template, read once.
+const std::vector<Template>& Templates() {
+  static const std::vector<Template> templates = [] {
+    std::vector<Template> out;
+    for (const EmbeddedFile& f : EmbeddedFiles()) {
+      for (const TemplatedSection& s : kTemplatedSections) {
+        if (f.name.substr(0, s.folder.size()) != s.folder) continue;
+        const toml::table t = toml::parse(f.text, std::string(f.name));
+        const std::optional<std::string_view> type = t[s.section]["type"].value<std::string_view>();
+        if (!type) throw std::logic_error(std::string(f.name) + ": template without a type");
+        out.push_back({s.section, std::string(*type), f.name, f.text});
+      }
+    }
+    return out;
+  }();
+  return templates;
+}
+
+const Template* FindTemplate(std::string_view section, std::string_view type) {
+  for (const Template& t : Templates()) {
+    if (t.section == section && t.type == type) return &t;
+  }
+  return nullptr;
+}
+
+bool IsTemplate(std::string_view file_name) {
+  for (const Template& t : Templates()) {
+    if (t.name == file_name) return true;
+  }
+  return false;
+}
+
+// "subject.ligaments.pcl_am.origin_mm" -> {"subject.ligaments", "pcl_am", "origin_mm"}.
+struct MemberKey {
+  std::string_view set, member, key;
+};
+std::optional<MemberKey> AsMemberKey(std::string_view path) {
+  for (std::string_view set : kMemberSets) {
+    if (path.size() <= set.size() + 1 || path.substr(0, set.size()) != set ||
+        path[set.size()] != '.') {
+      continue;
+    }
+    const std::string_view rest = path.substr(set.size() + 1);
+    const size_t dot = rest.find('.');
+    if (dot == std::string_view::npos || rest.find('.', dot + 1) != std::string_view::npos) {
+      return std::nullopt;
+    }
+    return MemberKey{set, rest.substr(0, dot), rest.substr(dot + 1)};
+  }
+  return std::nullopt;
+}
+
 }  // namespace
+
+// Every embedded file merged, templates included: the source of member templates and of the
+// stand-in values used while collecting problems.
+const Config& Config::Catalogue() {
+  static const Config catalogue = [] {
+    Config c;
+    for (const EmbeddedFile& f : EmbeddedFiles()) {
+      c.MergeToml(f.text, std::string(f.name), /*allow_new_keys=*/true);
+    }
+    return c;
+  }();
+  return catalogue;
+}
+
+// The catalogue entry standing for `path`: the key itself, or for a member of an open set
+// the same key of the set's first embedded member.
+const ConfigEntry* Config::CatalogueEntry(std::string_view path) {
+  const Config& c = Catalogue();
+  if (auto it = c.entries_.find(path); it != c.entries_.end()) return &it->second;
+  const std::optional<MemberKey> mk = AsMemberKey(path);
+  if (!mk) return nullptr;
+  const std::vector<std::string> members = c.Children(mk->set);
+  if (members.empty()) return nullptr;
+  const std::string p = std::string(mk->set) + "." + members.front() + "." + std::string(mk->key);
+  auto it = c.entries_.find(p);
+  return it == c.entries_.end() ? nullptr : &it->second;
+}
 
 Config Config::Defaults() {
   Config config;
   for (const EmbeddedFile& f : EmbeddedFiles()) {
-    config.MergeToml(f.text, std::string(f.name), /*allow_new_keys=*/true);
+    if (!IsTemplate(f.name)) config.MergeToml(f.text, std::string(f.name), true);
+  }
+  for (const TemplatedSection& s : kTemplatedSections) {
+    const Template* t = FindTemplate(s.section, s.default_type);
+    if (!t)
+      throw std::logic_error("no embedded template for the default " + std::string(s.section));
+    config.MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
   }
   return config;
+}
+
+void Config::Report(const std::string& message) const {
+  if (!collecting_) throw ConfigError(message);
+  problems_.push_back(message);
+}
+
+void Config::ThrowIfProblems() const {
+  if (problems_.empty()) return;
+  std::string all;
+  for (const std::string& p : problems_) all += (all.empty() ? "" : "\n") + p;
+  problems_.clear();  // they travel in the exception now
+  throw ConfigError(all);
+}
+
+void Config::SwitchTemplate(const std::string& section, const std::string& type,
+                            const std::string& source) {
+  const Template* t = FindTemplate(section, type);
+  if (!t) {
+    std::string valid;
+    for (const Template& c : Templates()) {
+      if (c.section == section) valid += (valid.empty() ? "" : ", ") + std::string(c.type);
+    }
+    Report(source + ": " + section + ".type = \"" + type + "\": unknown type (valid: " + valid +
+           ")");
+    return;
+  }
+  const std::string prefix = section + ".";
+  for (auto it = entries_.lower_bound(prefix);
+       it != entries_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {
+    it = entries_.erase(it);
+  }
+  MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
 }
 
 void Config::MergeToml(std::string_view text, const std::string& source, bool allow_new_keys) {
@@ -109,36 +262,113 @@ void Config::MergeToml(std::string_view text, const std::string& source, bool al
     std::ostringstream msg;
     msg << source << ":" << e.source().begin.line << ":" << e.source().begin.column
         << ": malformed TOML: " << e.description();
-    throw ConfigError(msg.str());
+    Report(msg.str());
+    return;
   }
   std::vector<std::pair<std::string, ConfigValue>> leaves;
-  Flatten(table, "", source, leaves);
+  Flatten(table, "", source, leaves, [this](const std::string& m) { Report(m); });
+  const auto leaf = [&leaves](std::string_view path) -> const ConfigValue* {
+    for (const auto& [p, v] : leaves) {
+      if (p == path) return &v;
+    }
+    return nullptr;
+  };
+  if (!allow_new_keys) {
+    // A type key selects its section's template before the layer's other keys apply.
+    for (const TemplatedSection& s : kTemplatedSections) {
+      const std::string key = std::string(s.section) + ".type";
+      const ConfigValue* v = leaf(key);
+      const std::string* type = v ? std::get_if<std::string>(v) : nullptr;
+      if (type && Has(key) && String(key) != *type)
+        SwitchTemplate(std::string(s.section), *type, source);
+    }
+    // A file that names a subject brings its own member sets.
+    if (source != "--set" && leaf("subject.name")) {
+      for (std::string_view set : kMemberSets) {
+        const std::string prefix = std::string(set) + ".";
+        for (auto it = entries_.lower_bound(prefix);
+             it != entries_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {
+          it = entries_.erase(it);
+        }
+      }
+    }
+  }
+  std::map<std::string, std::string> new_members;  // "set.member" -> its set
   for (auto& [path, value] : leaves) {
     auto it = entries_.find(path);
     if (it == entries_.end()) {
-      if (!allow_new_keys) {
-        const size_t dot = path.rfind('.');
-        const std::string parent = dot == std::string::npos ? "" : path.substr(0, dot);
-        std::string valid;
-        for (const std::string& c : Children(parent)) valid += (valid.empty() ? "" : ", ") + c;
-        throw ConfigError(source + ": unknown key " + path +
-                          (valid.empty() ? std::string(" (no such table)")
-                                         : " (valid keys in " + parent + ": " + valid + ")"));
+      if (allow_new_keys) {
+        entries_.emplace(path, ConfigEntry{std::move(value), source});
+        continue;
       }
-      entries_.emplace(path, ConfigEntry{std::move(value), source});
-    } else {
-      if (it->second.value.index() != value.index()) {
-        throw ConfigError(source + ": " + path + " = " + ValueText(value) + ": expected a " +
-                          KindName(it->second.value) + ", got a " + KindName(value));
+      // A new member of an open set: its keys are those of the embedded members.
+      const std::optional<MemberKey> mk = AsMemberKey(path);
+      const ConfigEntry* like = mk ? CatalogueEntry(path) : nullptr;
+      if (like) {
+        if (like->value.index() != value.index()) {
+          Report(source + ": " + path + " = " + ValueText(value) + ": expected " +
+                 WithArticle(like->value) + ", got " + WithArticle(value));
+          continue;
+        }
+        const std::string member = std::string(mk->set) + "." + std::string(mk->member);
+        if (!Has(member + "." + std::string(mk->key))) new_members.emplace(member, mk->set);
+        entries_.emplace(path, ConfigEntry{std::move(value), source});
+        continue;
       }
-      it->second = ConfigEntry{std::move(value), source};
+      // List the keys of the nearest table that exists.
+      std::string parent = path;
+      std::vector<std::string> children;
+      while (children.empty() && !parent.empty()) {
+        const size_t dot = parent.rfind('.');
+        parent = dot == std::string::npos ? "" : parent.substr(0, dot);
+        children = Children(parent);
+      }
+      if (children.empty() && mk) {
+        // A new member with a misspelt key: list the keys every member has.
+        const Config& c = Catalogue();
+        const std::vector<std::string> members = c.Children(mk->set);
+        if (!members.empty()) children = c.Children(std::string(mk->set) + "." + members.front());
+      }
+      std::string valid;
+      for (const std::string& c : children) valid += (valid.empty() ? "" : ", ") + c;
+      std::string scope = parent.empty() ? "the top level" : parent;
+      for (const TemplatedSection& s : kTemplatedSections) {
+        const std::string type_key = std::string(s.section) + ".type";
+        if (parent.compare(0, s.section.size(), s.section) == 0 && Has(type_key)) {
+          scope += " for " + type_key + " = " + ValueText(entries_.at(type_key).value);
+        }
+      }
+      Report(source + ": unknown key " + path + " (valid keys in " + scope + ": " + valid + ")");
+      continue;
+    }
+    if (it->second.value.index() != value.index()) {
+      Report(source + ": " + path + " = " + ValueText(value) + ": expected " +
+             WithArticle(it->second.value) + ", got " + WithArticle(value));
+      continue;
+    }
+    it->second = ConfigEntry{std::move(value), source};
+  }
+  // Every new member must be complete.
+  for (const auto& [member, set] : new_members) {
+    const Config& c = Catalogue();
+    const std::vector<std::string> members = c.Children(set);
+    std::string missing;
+    for (const std::string& key : c.Children(set + "." + members.front())) {
+      if (!Has(member + "." + key)) missing += (missing.empty() ? "" : ", ") + key;
+    }
+    if (!missing.empty()) {
+      Report(source + ": " + member + ": a new member of " + set +
+             " needs every key (missing: " + missing + ")");
     }
   }
 }
 
 void Config::MergeFile(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the configuration file");
+  if (!in) {
+    Report(path + ": cannot read the configuration file");
+    return;
+  }
   std::stringstream text;
   text << in.rdbuf();
   MergeToml(text.str(), path, /*allow_new_keys=*/false);
@@ -147,7 +377,8 @@ void Config::MergeFile(const std::string& path) {
 void Config::Set(std::string_view assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    throw ConfigError("--set " + std::string(assignment) + ": expected PATH=VALUE");
+    Report("--set " + std::string(assignment) + ": expected PATH=VALUE");
+    return;
   }
   std::string path(assignment.substr(0, eq));
   std::string value(assignment.substr(eq + 1));
@@ -169,20 +400,39 @@ bool Config::Has(std::string_view path) const { return entries_.find(path) != en
 
 const ConfigEntry& Config::Get(std::string_view path) const {
   auto it = entries_.find(path);
-  if (it == entries_.end()) throw ConfigError("missing configuration key " + std::string(path));
-  return it->second;
+  if (it != entries_.end()) return it->second;
+  Report("missing configuration key " + std::string(path));
+  static const ConfigEntry none{0.0, ""};
+  const ConfigEntry* like = CatalogueEntry(path);
+  return like ? *like : none;
 }
 
-void Config::Fail(std::string_view path, const std::string& rule) const {
-  const ConfigEntry& e = Get(path);
-  throw ConfigError(e.source + ": " + std::string(path) + " = " + ValueText(e.value) + ": " + rule);
+void Config::Problem(std::string_view path, const std::string& rule) const {
+  auto it = entries_.find(path);
+  if (it == entries_.end()) {
+    Report(std::string(path) + ": " + rule);
+  } else {
+    Report(it->second.source + ": " + std::string(path) + " = " + ValueText(it->second.value) +
+           ": " + rule);
+  }
+}
+
+template <typename T>
+T Config::Fail(std::string_view path, const std::string& rule) const {
+  Problem(path, rule);
+  // Collecting: continue with the embedded value of this key (or of its kind's zero).
+  const ConfigEntry* like = CatalogueEntry(path);
+  if (like) {
+    if (const T* v = std::get_if<T>(&like->value)) return *v;
+  }
+  return T{};
 }
 
 double Config::Number(std::string_view path) const {
   const ConfigEntry& e = Get(path);
   const double* d = std::get_if<double>(&e.value);
-  if (!d) Fail(path, std::string("expected a number, got a ") + KindName(e.value));
-  if (!std::isfinite(*d)) Fail(path, "must be finite");
+  if (!d) return Fail<double>(path, "expected a number, got " + WithArticle(e.value));
+  if (!std::isfinite(*d)) return Fail<double>(path, "must be finite");
   return *d;
 }
 
@@ -191,7 +441,8 @@ double Config::Number(std::string_view path, double min, double max) const {
   if (v < min || v > max) {
     std::ostringstream rule;
     rule << "must lie in [" << min << ", " << max << "]";
-    Fail(path, rule.str());
+    Problem(path, rule.str());
+    return std::clamp(v, min, max);
   }
   return v;
 }
@@ -199,30 +450,38 @@ double Config::Number(std::string_view path, double min, double max) const {
 bool Config::Bool(std::string_view path) const {
   const ConfigEntry& e = Get(path);
   const bool* b = std::get_if<bool>(&e.value);
-  if (!b) Fail(path, std::string("expected a boolean, got a ") + KindName(e.value));
+  if (!b) return Fail<bool>(path, "expected a boolean, got " + WithArticle(e.value));
   return *b;
 }
 
 std::string Config::String(std::string_view path) const {
   const ConfigEntry& e = Get(path);
   const std::string* s = std::get_if<std::string>(&e.value);
-  if (!s) Fail(path, std::string("expected a string, got a ") + KindName(e.value));
+  if (!s) {
+    return Fail<std::string>(path, "expected a string, got " + WithArticle(e.value));
+  }
   return *s;
 }
 
 std::vector<double> Config::Numbers(std::string_view path) const {
   const ConfigEntry& e = Get(path);
   const auto* a = std::get_if<std::vector<double>>(&e.value);
-  if (!a) Fail(path, std::string("expected an array of numbers, got a ") + KindName(e.value));
+  if (!a) {
+    return Fail<std::vector<double>>(path,
+                                     "expected an array of numbers, got " + WithArticle(e.value));
+  }
   for (double v : *a) {
-    if (!std::isfinite(v)) Fail(path, "every element must be finite");
+    if (!std::isfinite(v)) return Fail<std::vector<double>>(path, "every element must be finite");
   }
   return *a;
 }
 
 Eigen::Vector3d Config::Vector3(std::string_view path) const {
-  const std::vector<double> a = Numbers(path);
-  if (a.size() != 3) Fail(path, "expected 3 numbers [x, y, z]");
+  std::vector<double> a = Numbers(path);
+  if (a.size() != 3) {
+    a = Fail<std::vector<double>>(path, "expected 3 numbers [x, y, z]");
+    if (a.size() != 3) a.assign(3, 0.0);
+  }
   return {a[0], a[1], a[2]};
 }
 

@@ -2,7 +2,9 @@
 // ("implant.femur.distal_radius_mm") to values, built by merging TOML texts in order (the
 // embedded defaults in data/, then user files, then --set overrides). The defaults define the
 // schema: a later layer may only set keys that exist, with the same type, so a misspelt key is
-// an error that lists the valid ones. Units live in the key names.
+// an error that lists the valid ones. Units live in the key names. docs/configuration.md has
+// the composition rules: section templates selected by `implant.type` and `activity.type`,
+// and the open member sets (ligaments, muscles, wrapping) that a subject file replaces.
 #pragma once
 
 #include <Eigen/Core>
@@ -53,6 +55,20 @@ class Config {
   // The value of a key written as TOML.
   std::string Text(std::string_view path) const;
 
+  // Problem collection (validation reports every problem at once). While collecting, a
+  // problem found while merging (unknown key, wrong kind) or reading (range, finiteness,
+  // kind) is recorded as one message and a valid stand-in (the embedded default of that key)
+  // is used, so the rest of the configuration is still checked; ThrowIfProblems() throws one
+  // ConfigError listing them all, one per line. Without collecting, the first problem throws.
+  void CollectProblems(bool on = true) { collecting_ = on; }
+  bool collecting() const { return collecting_; }
+  // Records (or throws) "<source>: <path> = <value>: <rule>" for a key that exists, or
+  // "<path>: <rule>" for one that does not.
+  void Problem(std::string_view path, const std::string& rule) const;
+  void Report(const std::string& message) const;  // a problem given as a whole message
+  void ThrowIfProblems() const;                   // and clears them: they travel in the exception
+  const std::vector<std::string>& problems() const { return problems_; }
+
   // Names of the direct children of a table, e.g. Children("subject.ligaments").
   std::vector<std::string> Children(std::string_view prefix) const;
   const std::map<std::string, ConfigEntry, std::less<>>& entries() const { return entries_; }
@@ -61,9 +77,18 @@ class Config {
   std::string ToToml() const;
 
  private:
+  // Every embedded file merged (templates included), and the entry standing for a path there.
+  static const Config& Catalogue();
+  static const ConfigEntry* CatalogueEntry(std::string_view path);
   const ConfigEntry& Get(std::string_view path) const;
-  [[noreturn]] void Fail(std::string_view path, const std::string& rule) const;
+  // Problem(path, rule) and the stand-in value of the key's kind to continue with.
+  template <typename T>
+  T Fail(std::string_view path, const std::string& rule) const;
+  void SwitchTemplate(const std::string& section, const std::string& type,
+                      const std::string& source);
   std::map<std::string, ConfigEntry, std::less<>> entries_;
+  bool collecting_ = false;
+  mutable std::vector<std::string> problems_;
 };
 
 }  // namespace genu

@@ -22,13 +22,16 @@ int ParseBody(const Config& c, const std::string& path) {
   for (int b = 0; b < kNumBodies; ++b) {
     if (name == BodyName(b)) return b;
   }
-  throw ConfigError(path + " = \"" + name +
-                    "\": unknown body (valid: foot, tibia, insert, femur, patella, pelvis)");
+  c.Problem(path, "unknown body (valid: foot, tibia, insert, femur, patella, pelvis)");
+  return kTibia;
 }
 
 Polynomial ParsePolynomial(const Config& c, const std::string& path) {
   Polynomial p{c.Numbers(path)};
-  if (p.c.empty()) throw ConfigError(path + ": needs at least one coefficient");
+  if (p.c.empty()) {
+    c.Problem(path, "needs at least one coefficient");
+    p.c = {0.0};
+  }
   return p;
 }
 
@@ -93,8 +96,7 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     } else if (group == "gastrocnemius") {
       f.group = MuscleGroup::kGastrocnemius;
     } else {
-      throw ConfigError(p + ".group = \"" + group +
-                        "\": valid groups are quadriceps, hamstrings, gastrocnemius");
+      c.Problem(p + ".group", "valid groups are quadriceps, hamstrings, gastrocnemius");
     }
     f.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
     f.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
@@ -111,7 +113,7 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     cyl.p_BoC_B = c.Vector3(p + ".center_mm") * kMm;
     cyl.radius_m = c.Number(p + ".radius_mm", 1.0, 200.0) * kMm;
     const std::string group = c.String(p + ".group");
-    MuscleGroup g;
+    MuscleGroup g = MuscleGroup::kQuadriceps;
     if (group == "quadriceps") {
       g = MuscleGroup::kQuadriceps;
     } else if (group == "hamstrings") {
@@ -119,8 +121,7 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     } else if (group == "gastrocnemius") {
       g = MuscleGroup::kGastrocnemius;
     } else {
-      throw ConfigError(p + ".group = \"" + group +
-                        "\": valid groups are quadriceps, hamstrings, gastrocnemius");
+      c.Problem(p + ".group", "valid groups are quadriceps, hamstrings, gastrocnemius");
     }
     m.wrap_cylinders.push_back(cyl);
     for (MuscleFibre& f : m.muscles) {
@@ -160,8 +161,7 @@ void ReadSolver(const Config& c, Model& m) {
   } else if (integrator == "dormand_prince45") {
     s.integrator = IntegratorKind::kDormandPrince45;
   } else {
-    throw ConfigError("solver.integrator = \"" + integrator +
-                      "\": valid integrators are rosenbrock2, dormand_prince45");
+    c.Problem("solver.integrator", "valid integrators are rosenbrock2, dormand_prince45");
   }
   s.relative_tolerance = c.Number("solver.relative_tolerance", 1e-12, 0.1);
   s.absolute_tolerance = c.Number("solver.absolute_tolerance", 1e-15, 0.1);
@@ -322,18 +322,24 @@ double DeepestPoint(const Model& model, const ContactPair& pair, const VectorQ& 
 
 Model BuildModel(const Config& c) {
   Model m;
-  ReadSegments(c, m);
-  const std::string type = c.String("implant.type");
-  if (type != "pcr") {
-    throw ConfigError("implant.type = \"" + type + "\": only \"pcr\" is implemented");
+  try {
+    ReadSegments(c, m);
+    const std::string type = c.String("implant.type");
+    ReadSoftTissue(c, type, m);
+    ReadActivity(c, m);
+    ReadSolver(c, m);
+    if (type != "pcr") c.Problem("implant.type", "only \"pcr\" is implemented");
+    // Geometry and placement need valid values: stop here with every problem found so far.
+    c.ThrowIfProblems();
+    PcrImplantGeometry geometry;
+    BuildImplant(c, m, geometry);
+    PlaceComponents(c, geometry, m);
+    SetSlackLengths(m);
+  } catch (const ConfigError& e) {
+    if (!c.collecting()) throw;
+    c.Report(e.what());  // the problems thrown above, or one found beyond the value checks
   }
-  ReadSoftTissue(c, type, m);
-  ReadActivity(c, m);
-  ReadSolver(c, m);
-  PcrImplantGeometry geometry;
-  BuildImplant(c, m, geometry);
-  PlaceComponents(c, geometry, m);
-  SetSlackLengths(m);
+  c.ThrowIfProblems();
   return m;
 }
 

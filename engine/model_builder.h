@@ -2,7 +2,8 @@
 //
 // Reads the subject (data/subjects/*.toml), the implant (data/implants/*.toml), the activity
 // (data/activities/*.toml) and the solver settings (data/solver.toml) through their dotted
-// paths, checks every value against its rule (ConfigError names the key, value and rule),
+// paths, checks every value against its rule (ConfigError names the file, key, value and rule;
+// with Config::CollectProblems on, one ConfigError lists every problem found, one per line),
 // builds the implant's contact geometry, places the components ("zero femur height", "zero
 // patella height", MODEL.md §6) and sets ligament slack lengths from their strains at that
 // reference pose.

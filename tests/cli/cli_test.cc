@@ -1,6 +1,8 @@
 // Runs the genu binary as a user would and checks its output and exit codes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "results/run_file.h"
 
 #include <array>
@@ -121,6 +123,30 @@ TEST(CliBadInput, UnknownBodyListsTheBodies) {
 TEST(CliBadInput, UnsupportedImplantFamilyIsRefused) {
   ExpectBadInput("check --set implant.type=ps " + WriteTemp("empty.toml", ""),
                  {"implant.type", "ps"});
+}
+
+TEST(CliBadInput, CamPostSettingOnAPcrImplantIsRefused) {
+  ExpectBadInput(
+      "check " + WriteTemp("campost.toml", "[implant.cam_post]\npost_height_mm = 12.0\n"),
+      {"campost.toml", "unknown key implant.cam_post.post_height_mm",
+       "valid keys in implant for implant.type = 'pcr'", "placement"});
+}
+
+TEST(CliBadInput, EveryProblemOfAFileIsReportedOnItsOwnLine) {
+  const std::string file = WriteTemp("several.toml",
+                                     "[implant.femur]\ndistal_radius = 40\n"
+                                     "[implant.placement]\ntibial_slope_deg = \"steep\"\n"
+                                     "[subject.ligaments.lcl]\nstiffness_n_per_mm = -1.0\n");
+  const CommandResult r = Genu("check " + file + " --set solver.integrator=euler");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("genu check: bad input: " + file + ": unknown key"), std::string::npos)
+      << r.output;
+  for (const std::string& m :
+       {"unknown key implant.femur.distal_radius", "implant.placement.tibial_slope_deg",
+        "subject.ligaments.lcl.stiffness_n_per_mm = -1: must lie in", "solver.integrator"}) {
+    EXPECT_NE(r.output.find(m), std::string::npos) << m << " missing:\n" << r.output;
+  }
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 4) << r.output;
 }
 
 TEST(CliBadInput, UnknownIntegratorListsTheValidOnes) {
