@@ -173,6 +173,9 @@ struct Model {
   // zero patella height placement), refined by settling.
   Eigen::Matrix<double, kNq, 1> q_initial = Eigen::Matrix<double, kNq, 1>::Zero();
   double initial_quadriceps_force_N = 0.0;
+  // The pose at which each ligament's reference-pose strain set its slack length
+  // (subject.reference_pose: the placed initial pose or a given one).
+  Eigen::Matrix<double, kNq, 1> q_reference = Eigen::Matrix<double, kNq, 1>::Zero();
 
   SolverSettings solver;
 };

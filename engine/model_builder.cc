@@ -279,10 +279,33 @@ void PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, Model&
   }
 }
 
-// Slack lengths from the strains at the reference pose (the placed initial pose).
+// The pose at which the reference-pose strains hold (subject.reference_pose): the placed
+// initial pose (placed = true), or coordinates given in the configuration.
+struct ReferencePoseSpec {
+  bool placed = true;
+  VectorQ q = VectorQ::Zero();
+};
+
+ReferencePoseSpec ReadReferencePose(const Config& c) {
+  const std::string p = "subject.reference_pose";
+  ReferencePoseSpec spec;
+  const std::string source = c.String(p + ".source");
+  if (source != "placed" && source != "given") {
+    c.Problem(p + ".source", "valid sources are placed, given");
+  }
+  spec.placed = source != "given";
+  const Eigen::Vector3d knee_deg = c.Vector3(p + ".knee_angles_deg");
+  const Eigen::Vector3d knee_mm = c.Vector3(p + ".knee_translation_mm");
+  const Eigen::Vector3d pf_deg = c.Vector3(p + ".pf_angles_deg");
+  const Eigen::Vector3d pf_mm = c.Vector3(p + ".pf_translation_mm");
+  spec.q << knee_deg * kDeg, knee_mm * kMm, pf_deg * kDeg, pf_mm * kMm;
+  return spec;
+}
+
+// Slack lengths from the strains at the reference pose.
 void SetSlackLengths(Model& m) {
   Workspace ws(m);
-  ws.q = m.q_initial;
+  ws.q = m.q_reference;
   ws.u.setZero();
   ComputeKinematics(m, ws);
   for (LigamentBundle& lig : m.ligaments) {
@@ -326,6 +349,7 @@ Model BuildModel(const Config& c) {
     ReadSegments(c, m);
     const std::string type = c.String("implant.type");
     ReadSoftTissue(c, type, m);
+    const ReferencePoseSpec reference_pose = ReadReferencePose(c);
     ReadActivity(c, m);
     ReadSolver(c, m);
     if (type != "pcr") c.Problem("implant.type", "only \"pcr\" is implemented");
@@ -334,6 +358,7 @@ Model BuildModel(const Config& c) {
     PcrImplantGeometry geometry;
     BuildImplant(c, m, geometry);
     PlaceComponents(c, geometry, m);
+    m.q_reference = reference_pose.placed ? m.q_initial : reference_pose.q;
     SetSlackLengths(m);
   } catch (const ConfigError& e) {
     if (!c.collecting()) throw;

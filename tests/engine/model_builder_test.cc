@@ -32,6 +32,7 @@ TEST(ModelBuilder, ZeroHeightPlacementPutsEveryArticulationJustInContact) {
 TEST(ModelBuilder, SlackLengthsReproduceTheReferencePoseStrains) {
   const Config c = Config::Defaults();
   const Model& m = DefaultModel();
+  EXPECT_EQ(m.q_reference, m.q_initial);  // source = "placed"
   Workspace ws(m);
   ws.q = m.q_initial;
   ComputeKinematics(m, ws);
@@ -40,6 +41,45 @@ TEST(ModelBuilder, SlackLengthsReproduceTheReferencePoseStrains) {
     const double strain = c.Number("subject.ligaments." + lig.name + ".reference_pose_strain");
     EXPECT_NEAR((length - lig.law.slack_length_m) / lig.law.slack_length_m, strain, 1e-12)
         << lig.name;
+  }
+}
+
+TEST(ModelBuilder, GivenReferencePoseSetsTheSlackLengthsThere) {
+  Config c = Config::Defaults();
+  c.Set("subject.reference_pose.source=\"given\"");
+  c.Set("subject.reference_pose.knee_angles_deg=[20.0, -2.0, 3.0]");
+  c.Set("subject.reference_pose.knee_translation_mm=[-3.0, 30.0, 1.0]");
+  c.Set("subject.reference_pose.pf_angles_deg=[10.0, 1.0, -2.0]");
+  c.Set("subject.reference_pose.pf_translation_mm=[38.0, 5.0, 0.5]");
+  const Model m = BuildModel(c);
+  EXPECT_NEAR(m.q_reference[kKneeFlexion], 20.0 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(m.q_reference[kKneeTy], 0.030, 1e-15);
+  EXPECT_NEAR(m.q_reference[kPfSpin], -2.0 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(m.q_reference[kPfTx], 0.038, 1e-15);
+  // The strains hold at the given pose, not at the placed initial pose.
+  Workspace ws(m);
+  ws.q = m.q_reference;
+  ComputeKinematics(m, ws);
+  for (const LigamentBundle& lig : m.ligaments) {
+    const double length = (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm();
+    const double strain = c.Number("subject.ligaments." + lig.name + ".reference_pose_strain");
+    EXPECT_NEAR((length - lig.law.slack_length_m) / lig.law.slack_length_m, strain, 1e-12)
+        << lig.name;
+  }
+  EXPECT_GT((m.q_reference - m.q_initial).norm(), 0.1);
+}
+
+TEST(ModelBuilder, UnknownReferencePoseSourceNamesTheValidOnes) {
+  Config c = Config::Defaults();
+  c.Set("subject.reference_pose.source=\"default\"");
+  try {
+    BuildModel(c);
+    FAIL() << "accepted an unknown source";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("subject.reference_pose.source = 'default'"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("placed, given"), std::string::npos) << e.what();
   }
 }
 
