@@ -19,6 +19,8 @@ add_library(genu_engine
   settle.cc
   simulate.cc
   stl.cc
+  time_series.cc
+  trial_table.cc
   version.cc
   workspace.cc
   wrapping.cc

@@ -33,10 +33,19 @@ FlexionProfile::Sample FlexionProfile::operator()(double t) const {
   return {end_deg - x, v, -a};
 }
 
+FlexionProfile::Sample DesiredFlexion(const Model& model, double t) {
+  if (model.driver == ActivityDriver::kTime) {
+    const CubicSpline::Sample s =
+        model.timed.desired_flexion_deg.Evaluate(model.timed.trial_start_s + t);
+    return {s.value, s.rate, s.accel};
+  }
+  return model.flexion(t);
+}
+
 void UpdateController(const Model& model, Workspace& ws) {
   const ControllerGains& g = model.controller;
   Workspace::Controller& c = ws.controller;
-  const FlexionProfile::Sample desired = model.flexion(ws.time_s);
+  const FlexionProfile::Sample desired = DesiredFlexion(model, ws.time_s);
   const double accel_deg = ws.qacc[kKneeFlexion] * 180.0 / std::numbers::pi;
   const double e_p = ws.flexion_deg - desired.flexion_deg;
   c.e_d = c.started ? (e_p - c.e_p) / g.period_s : 0.0;

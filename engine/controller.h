@@ -1,4 +1,4 @@
-// (flexion, flexion acceleration, desired profile) => quadriceps force
+// (flexion, flexion acceleration, desired flexion) => quadriceps force
 //
 // The modified PID of MODEL.md §5.2, updated every control period dt_c:
 //   F_Q(t) = max(0, F_Q(t - dt_c) + F_add(t))
@@ -15,6 +15,11 @@
 #include "engine/workspace.h"
 
 namespace genu {
+
+// The activity's desired knee flexion at activity time t (deg, deg/s, deg/s^2): the
+// flexion-driven ramp (Model::flexion), or the measured knee flexion of a time-driven activity
+// (Model::timed.desired_flexion_deg, its rate and acceleration from the spline).
+FlexionProfile::Sample DesiredFlexion(const Model& model, double t);
 
 // One controller update at ws.time_s; needs ws.flexion_deg and ws.qacc of the current state.
 void UpdateController(const Model& model, Workspace& ws);

@@ -42,20 +42,40 @@ struct PoseJets {
 template <typename S>
 void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodies>& R_NB,
                std::array<Vec3<S>, kNumBodies>& p_NoBo_N) {
-  const PrescribedMotion& motion = model.motion;
-  const S flexion_deg = q[kKneeFlexion] * kDegPerRad;
-
-  // Foot: rotates about the foot-ground point once flexion passes the start flexion.
-  std::array<S, 3> foot_rad{S(0.0), S(0.0), S(0.0)};
-  if (Value(flexion_deg) >= motion.foot_start_flexion_deg) {
-    const S x = flexion_deg - motion.foot_start_flexion_deg;
-    for (int i = 0; i < 3; ++i) foot_rad[i] = motion.foot_rotation_deg[i](x) * kRadPerDeg;
+  // The prescribed angles: the tibia's lean relative to the foot and the pelvis's forward
+  // flexion in ground, as functions of knee flexion or of time.
+  S lean_rad, trunk_rad;
+  if (model.driver == ActivityDriver::kTime) {
+    // Time-driven: the foot rotates about the heel, then (after the switch) about the
+    // forefoot; every angle is a spline of the trial clock.
+    const TimedMotion& timed = model.timed;
+    const S trial_t = t + timed.trial_start_s;
+    R_NB[kFoot] = RotZ(-(timed.foot_heel_rise_deg(trial_t) * kRadPerDeg));
+    if (Value(t) < timed.pivot_switch_s) {
+      p_NoBo_N[kFoot] = Lift<S>(model.p_NoGround_N) - R_NB[kFoot] * Lift<S>(timed.p_FootoHeel_Foot);
+    } else {
+      p_NoBo_N[kFoot] =
+          Lift<S>(timed.p_NoForefoot_N) - R_NB[kFoot] * Lift<S>(timed.p_FootoForefoot_Foot);
+    }
+    lean_rad = timed.tibia_lean_deg(trial_t) * kRadPerDeg;
+    trunk_rad = timed.trunk_flexion_deg(trial_t) * kRadPerDeg;
+  } else {
+    // Flexion-driven: the foot rotates about the foot-ground point once flexion passes the
+    // start flexion.
+    const PrescribedMotion& motion = model.motion;
+    const S flexion_deg = q[kKneeFlexion] * kDegPerRad;
+    std::array<S, 3> foot_rad{S(0.0), S(0.0), S(0.0)};
+    if (Value(flexion_deg) >= motion.foot_start_flexion_deg) {
+      const S x = flexion_deg - motion.foot_start_flexion_deg;
+      for (int i = 0; i < 3; ++i) foot_rad[i] = motion.foot_rotation_deg[i](x) * kRadPerDeg;
+    }
+    R_NB[kFoot] = RotX(foot_rad[0]) * RotY(foot_rad[1]) * RotZ(foot_rad[2]);
+    p_NoBo_N[kFoot] = Lift<S>(model.p_NoGround_N) - R_NB[kFoot] * Lift<S>(model.p_FootoGround_Foot);
+    lean_rad = motion.tibia_lean_deg(flexion_deg) * kRadPerDeg;
+    trunk_rad = motion.trunk_flexion_deg(flexion_deg) * kRadPerDeg;
   }
-  R_NB[kFoot] = RotX(foot_rad[0]) * RotY(foot_rad[1]) * RotZ(foot_rad[2]);
-  p_NoBo_N[kFoot] = Lift<S>(model.p_NoGround_N) - R_NB[kFoot] * Lift<S>(model.p_FootoGround_Foot);
 
   // Tibia: leans forward about the ankle centre (the foot origin).
-  const S lean_rad = motion.tibia_lean_deg(flexion_deg) * kRadPerDeg;
   R_NB[kTibia] = R_NB[kFoot] * RotZ(-lean_rad);
   p_NoBo_N[kTibia] = p_NoBo_N[kFoot] - R_NB[kTibia] * Lift<S>(model.p_ToAnkle_T);
 
@@ -71,11 +91,9 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
   R_NB[kPatella] = R_NB[kFemur] * GroodSuntay(q[kPfFlexion], q[kPfTilt], q[kPfSpin]);
   p_NoBo_N[kPatella] = p_NoBo_N[kFemur] + R_NB[kFemur] * Vec3<S>{q[kPfTx], q[kPfTy], q[kPfTz]};
 
-  // Pelvis and upper body: at the femur's hip centre, flexing forward with the knee.
-  const S trunk_rad = motion.trunk_flexion_deg(flexion_deg) * kRadPerDeg;
+  // Pelvis and upper body: at the femur's hip centre, its orientation prescribed in ground.
   R_NB[kPelvis] = RotZ(-trunk_rad);
   p_NoBo_N[kPelvis] = p_NoBo_N[kFemur] + R_NB[kFemur] * Lift<S>(model.p_FoHip_F);
-  (void)t;  // flexion-driven activities do not depend on time explicitly
 }
 
 template void BodyPoses<double>(const Model&, const double*, double,

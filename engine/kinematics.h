@@ -1,10 +1,13 @@
 // (q, u, t) => body poses, velocities, Jacobians and bias accelerations
 //
-// The chain of MODEL.md §3 for flexion-driven activities: ground -> foot (rotates about the
-// foot-ground point by the prescribed foot angles) -> tibia (leans about the ankle centre as
-// a function of knee flexion) -> insert (fixed at the surgical placement) ; tibia -> femur
-// (6 free coordinates, Grood-Suntay) -> patella (6 free coordinates); pelvis at the femur's
-// hip centre with its orientation prescribed in ground. Derivatives are exact (engine/jet.h).
+// The chain of MODEL.md §3: ground -> foot (rotates about the foot-ground point by the
+// prescribed foot angles) -> tibia (leans about the ankle centre) -> insert (fixed at the
+// surgical placement) ; tibia -> femur (6 free coordinates, Grood-Suntay) -> patella (6 free
+// coordinates); pelvis at the femur's hip centre with its orientation prescribed in ground.
+// The prescribed angles are functions of knee flexion (flexion-driven activities, so the
+// prescribed bodies depend on q) or of time (time-driven activities: splines of a measured
+// trial, the foot pivoting about the heel and then the forefoot, Model::timed). Derivatives
+// are exact (engine/jet.h): the time splines are C2, so the bias accelerations are defined.
 #pragma once
 
 #include "engine/forward.h"

@@ -11,6 +11,7 @@
 
 #include "engine/contact.h"
 #include "engine/ligament.h"
+#include "engine/time_series.h"
 
 namespace genu {
 
@@ -124,6 +125,44 @@ struct PrescribedMotion {
   double foot_start_flexion_deg = 0.0;
 };
 
+// Motions prescribed as functions of time (gait-type and measured activities, MODEL.md §3
+// and §7). Every spline is of the trial's own clock: activity time t (0 at the start of the
+// simulated window) reads them at trial_start_s + t.
+struct TimedMotion {
+  double trial_start_s = 0.0;
+  CubicSpline desired_flexion_deg;  // knee flexion the controller tracks
+  CubicSpline foot_heel_rise_deg;   // foot about the ground pivot, + lifts the heel (about -Z)
+  CubicSpline tibia_lean_deg;       // tibia relative to the foot, + leans forward (about -Z)
+  CubicSpline trunk_flexion_deg;    // pelvis and upper body in ground, + flexes forward (-Z)
+  // The foot pivots about the heel (p_FootoHeel_Foot at Model::p_NoGround_N) before
+  // pivot_switch_s (activity time) and about the forefoot point from then on; the forefoot's
+  // ground point is where the foot puts it at the switch, so the pose stays continuous.
+  double pivot_switch_s = 1e300;
+  Eigen::Vector3d p_FootoHeel_Foot = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_FootoForefoot_Foot = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_NoForefoot_N = Eigen::Vector3d::Zero();
+};
+
+// Upper-body weight shift (MODEL.md §5.5): the pelvis and upper-body mass is multiplied by
+// factor inside each window [start, end) of activity time (the contralateral leg swings),
+// entered and left over ramp_s with a smoothstep so the equations of motion stay continuous.
+struct TorsoMassWindows {
+  std::vector<std::array<double, 2>> windows_s;
+  double factor = 2.0;
+  double ramp_s = 0.02;
+  double Factor(double t) const;
+};
+
+// The contralateral hip (MODEL.md §5.5): F = -(k (z_hip - z_0) + d dz_hip/dt) N_3 on the
+// pelvis at the hip centre, ML only; z_0 is the hip's ML position in the initial pose.
+struct HipSpring {
+  double stiffness_N_per_m = 0.0;
+  double damping_N_s_per_m = 0.0;
+  double z0_m = 0.0;
+};
+
+enum class ActivityDriver { kFlexion, kTime };
+
 enum class IntegratorKind { kDormandPrince45, kRosenbrock2 };
 
 struct SolverSettings {
@@ -163,8 +202,14 @@ struct Model {
   std::vector<WrapCylinder> wrap_cylinders;
   std::vector<ContactPair> contacts;
 
+  // The activity: flexion-driven (motion and flexion) or time-driven (timed; flexion then holds
+  // only the start flexion and the duration of the window).
+  ActivityDriver driver = ActivityDriver::kFlexion;
   PrescribedMotion motion;
   FlexionProfile flexion;
+  TimedMotion timed;
+  TorsoMassWindows torso_mass;
+  HipSpring hip_spring;
   ControllerGains controller;
   Polynomial hamstrings_force_N;     // of knee flexion, deg
   Polynomial gastrocnemius_force_N;  // of knee flexion, deg

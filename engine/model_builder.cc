@@ -3,12 +3,15 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "engine/implant_pcr.h"
 #include "engine/kinematics.h"
 #include "engine/small_matrix.h"
+#include "engine/trial_table.h"
 
 namespace genu {
 namespace {
@@ -130,7 +133,21 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
   }
 }
 
-void ReadActivity(const Config& c, Model& m) {
+// What every activity has: co-contraction polynomials and the quadriceps controller's gains.
+void ReadMusclesAndController(const Config& c, Model& m) {
+  m.hamstrings_force_N = ParsePolynomial(c, "activity.hamstrings_poly_n");
+  m.gastrocnemius_force_N = ParsePolynomial(c, "activity.gastrocnemius_poly_n");
+  ControllerGains& g = m.controller;
+  g.period_s = c.Number("activity.controller.period_s", 1e-5, 0.1);
+  g.kp_N_per_deg = c.Number("activity.controller.kp_n_per_deg", 0.0, 1e6);
+  g.ki_N_per_deg_s = c.Number("activity.controller.ki_n_per_deg_s", 0.0, 1e6);
+  g.kd_N_s_per_deg = c.Number("activity.controller.kd_n_s_per_deg", 0.0, 1e6);
+  g.kacc_N_s2_per_deg = c.Number("activity.controller.kacc_n_s2_per_deg", 0.0, 1e6);
+}
+
+// A flexion-driven activity (deep knee bend): the ramp and the polynomials of flexion.
+void ReadFlexionActivity(const Config& c, Model& m) {
+  m.driver = ActivityDriver::kFlexion;
   FlexionProfile& f = m.flexion;
   f.start_deg = c.Number("activity.start_flexion_deg", -10.0, 160.0);
   f.end_deg = c.Number("activity.end_flexion_deg", -10.0, 160.0);
@@ -143,14 +160,169 @@ void ReadActivity(const Config& c, Model& m) {
   pm.foot_rotation_deg[0] = ParsePolynomial(c, "activity.foot_rotation_x_poly_deg");
   pm.foot_rotation_deg[1] = ParsePolynomial(c, "activity.foot_rotation_y_poly_deg");
   pm.foot_rotation_deg[2] = ParsePolynomial(c, "activity.foot_rotation_z_poly_deg");
-  m.hamstrings_force_N = ParsePolynomial(c, "activity.hamstrings_poly_n");
-  m.gastrocnemius_force_N = ParsePolynomial(c, "activity.gastrocnemius_poly_n");
-  ControllerGains& g = m.controller;
-  g.period_s = c.Number("activity.controller.period_s", 1e-5, 0.1);
-  g.kp_N_per_deg = c.Number("activity.controller.kp_n_per_deg", 0.0, 1e6);
-  g.ki_N_per_deg_s = c.Number("activity.controller.ki_n_per_deg_s", 0.0, 1e6);
-  g.kd_N_s_per_deg = c.Number("activity.controller.kd_n_s_per_deg", 0.0, 1e6);
-  g.kacc_N_s2_per_deg = c.Number("activity.controller.kacc_n_s2_per_deg", 0.0, 1e6);
+  ReadMusclesAndController(c, m);
+}
+
+// "<source>: <key> = <value>: <rule>" for a key whose value breaks a rule found here.
+[[noreturn]] void Reject(const Config& c, const std::string& key, const std::string& rule) {
+  throw ConfigError(c.entries().find(key)->second.source + ": " + key + " = " + c.Text(key) + ": " +
+                    rule);
+}
+
+// A file named by key: relative paths resolve against the directory of the configuration
+// file that set the key (against the working directory for --set and the embedded defaults).
+std::string ResolvePath(const Config& c, const std::string& key) {
+  const std::string value = c.String(key);
+  if (value.empty()) Reject(c, key, "a measured activity needs this file");
+  const std::filesystem::path path(value);
+  if (path.is_absolute()) return value;
+  const auto it = c.entries().find(key);
+  const std::string& source = it->second.source;
+  if (source == "--set" || source.rfind("data/", 0) == 0) return value;
+  return (std::filesystem::path(source).parent_path() / path).lexically_normal().string();
+}
+
+// A trial column by the name a key maps it to, resampled at times t (trial clock) through the
+// filtered spline of the column; "" maps to nothing (zeros).
+std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
+                                 const std::vector<double>& time, const std::string& key,
+                                 double cutoff_hz, const std::vector<double>& t) {
+  const std::string name = c.String(key);
+  if (name.empty()) return std::vector<double>(t.size(), 0.0);
+  std::vector<double> y = table.Column(name, key);
+  if (cutoff_hz > 0.0) {
+    const double dt = (time.back() - time.front()) / (time.size() - 1);
+    y = LowPassZeroPhase(y, dt, cutoff_hz);
+  }
+  const CubicSpline spline(time, y);
+  std::vector<double> out(t.size());
+  for (size_t i = 0; i < t.size(); ++i) out[i] = spline(t[i]);
+  return out;
+}
+
+// A time-driven activity from a measured trial (MODEL.md §7): the knee flexion the controller
+// tracks, the tibia's lean on the foot from the ankle angle, the foot's heel rise (optional
+// second table) and the pelvis's flexion in ground from the sagittal chain
+//   trunk = hip flexion - knee flexion + tibia lean in ground,
+//   tibia lean in ground = heel rise - ankle plantar flexion,
+// all in degrees (docs/activities.md).
+void ReadMeasuredActivity(const Config& c, Model& m) {
+  m.driver = ActivityDriver::kTime;
+  TimedMotion& tm = m.timed;
+  const TrialTable table = ReadTrialTable(ResolvePath(c, "activity.kinematics_csv"));
+  const std::vector<double>& time =
+      table.TimeColumn(c.String("activity.columns.time"), "activity.columns.time");
+  const double cutoff = c.Number("activity.filter_cutoff_hz", 0.0, 1e3);
+  const double dt = (time.back() - time.front()) / (time.size() - 1);
+  if (cutoff > 0.0 && cutoff >= 0.5 / dt) {
+    std::ostringstream rule;
+    rule << "must lie below the Nyquist frequency of " << table.path << " (" << 0.5 / dt << " Hz)";
+    Reject(c, "activity.filter_cutoff_hz", rule.str());
+  }
+  // The window, inside the data.
+  std::ostringstream range;
+  range << "the data of " << table.path << " span [" << time.front() << ", " << time.back()
+        << "] s";
+  const double start = c.Number("activity.start_s");
+  const double end = c.Number("activity.end_s");
+  if (start < time.front() || start >= time.back()) {
+    Reject(c, "activity.start_s", "outside the trial (" + range.str() + ")");
+  }
+  if (end <= start || end > time.back()) {
+    Reject(c, "activity.end_s",
+           "must lie after activity.start_s and inside the trial (" + range.str() + ")");
+  }
+  tm.trial_start_s = start;
+
+  const std::vector<double> knee =
+      MappedColumn(c, table, time, "activity.columns.knee_flexion", cutoff, time);
+  const std::vector<double> hip =
+      MappedColumn(c, table, time, "activity.columns.hip_flexion", cutoff, time);
+  const std::vector<double> ankle =
+      MappedColumn(c, table, time, "activity.columns.ankle_plantar_flexion", cutoff, time);
+  if (c.String("activity.columns.knee_flexion").empty()) {
+    Reject(c, "activity.columns.knee_flexion", "the knee flexion must be mapped to a column");
+  }
+  // Heel rise from the foot's own table, on the leg table's clock.
+  std::vector<double> heel(time.size(), 0.0);
+  if (!c.String("activity.foot.csv").empty()) {
+    const TrialTable foot = ReadTrialTable(ResolvePath(c, "activity.foot.csv"));
+    const std::vector<double>& foot_time =
+        foot.TimeColumn(c.String("activity.foot.time_column"), "activity.foot.time_column");
+    if (foot_time.front() > start || foot_time.back() < end) {
+      throw ConfigError(
+          foot.path + ": its time column spans [" + std::to_string(foot_time.front()) + ", " +
+          std::to_string(foot_time.back()) + "] s, which does not cover the activity window");
+    }
+    heel = MappedColumn(c, foot, foot_time, "activity.foot.heel_rise_column", cutoff, time);
+    const double offset = c.Number("activity.foot.heel_rise_offset_deg", -90.0, 90.0);
+    for (double& h : heel) h -= offset;
+  }
+  std::vector<double> lean(time.size()), trunk(time.size());
+  for (size_t i = 0; i < time.size(); ++i) {
+    lean[i] = -ankle[i];
+    trunk[i] = hip[i] - knee[i] + heel[i] + lean[i];
+  }
+  tm.desired_flexion_deg = CubicSpline(time, knee);
+  tm.foot_heel_rise_deg = CubicSpline(time, heel);
+  tm.tibia_lean_deg = CubicSpline(time, lean);
+  tm.trunk_flexion_deg = CubicSpline(time, trunk);
+
+  // Foot pivots: the heel at the ground origin, then the forefoot from the switch on.
+  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMm;
+  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMm;
+  const double pivot_switch = c.Number("activity.foot.pivot_switch_s");
+  tm.pivot_switch_s = pivot_switch > start ? pivot_switch - start : 1e300;
+  if (pivot_switch > end) tm.pivot_switch_s = 1e300;
+  {
+    const double heel_rad = -tm.foot_heel_rise_deg(std::min(pivot_switch, end)) * kDeg;
+    const Eigen::Matrix3d R_NFoot = ToEigen(RotZ(heel_rad));
+    const Eigen::Vector3d p_NoFoot_N = m.p_NoGround_N - R_NFoot * tm.p_FootoHeel_Foot;
+    tm.p_NoForefoot_N = p_NoFoot_N + R_NFoot * tm.p_FootoForefoot_Foot;
+  }
+
+  // Upper-body weight shift windows (trial clock in the file, activity clock in the model).
+  const std::vector<double> windows = c.Numbers("activity.torso_mass.windows_s");
+  if (windows.size() % 2 != 0) {
+    Reject(c, "activity.torso_mass.windows_s",
+           "expected pairs [start, end, start, end, ...] of trial time, s");
+  }
+  for (size_t i = 0; i < windows.size(); i += 2) {
+    if (windows[i + 1] <= windows[i]) {
+      Reject(c, "activity.torso_mass.windows_s", "every window must end after it starts");
+    }
+    m.torso_mass.windows_s.push_back({windows[i] - start, windows[i + 1] - start});
+  }
+  m.torso_mass.factor = c.Number("activity.torso_mass.factor", 0.0, 10.0);
+  m.torso_mass.ramp_s = c.Number("activity.torso_mass.ramp_s", 0.0, 1.0);
+  m.hip_spring.stiffness_N_per_m =
+      c.Number("activity.hip_spring.stiffness_n_per_mm", 0.0, 1e4) / kMm;
+  m.hip_spring.damping_N_s_per_m =
+      c.Number("activity.hip_spring.damping_n_s_per_mm", 0.0, 1e3) / kMm;
+
+  // The flexion profile keeps the start flexion (initial pose) and the window's length.
+  m.flexion.start_deg = tm.desired_flexion_deg(start);
+  m.flexion.end_deg = tm.desired_flexion_deg(end);
+  m.flexion.duration_s = end - start;
+  m.flexion.blend_s = 0.0;
+  ReadMusclesAndController(c, m);
+}
+
+void ReadActivity(const Config& c, Model& m) {
+  const std::string type = c.String("activity.type");
+  if (type == "measured") {
+    ReadMeasuredActivity(c, m);
+  } else {
+    ReadFlexionActivity(c, m);
+  }
+}
+
+// Reference positions the activity needs from the initial pose: the hip spring's rest point.
+void SetActivityReferences(Model& m) {
+  std::array<Mat3<double>, kNumBodies> R;
+  std::array<Vec3<double>, kNumBodies> p;
+  BodyPoses<double>(m, m.q_initial.data(), 0.0, R, p);
+  m.hip_spring.z0_m = p[kPelvis].z;
 }
 
 void ReadSolver(const Config& c, Model& m) {
@@ -360,6 +532,7 @@ Model BuildModel(const Config& c) {
     PlaceComponents(c, geometry, m);
     m.q_reference = reference_pose.placed ? m.q_initial : reference_pose.q;
     SetSlackLengths(m);
+    SetActivityReferences(m);
   } catch (const ConfigError& e) {
     if (!c.collecting()) throw;
     c.Report(e.what());  // the problems thrown above, or one found beyond the value checks

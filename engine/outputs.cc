@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "engine/controller.h"
 #include "engine/kinematics.h"
 #include "engine/simulate.h"
 
@@ -30,12 +31,16 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   auto val = [&](auto f) { return ws ? f(*ws) : kNan; };
   const double bw = m.body_weight_N;
   out("time_s", "s", "simulation time", val([](const Workspace& w) { return w.time_s; }));
+  out("trial_time_s", "s", "time on the measured trial's clock (time-driven activities)",
+      val([&](const Workspace& w) {
+        return w.time_s + (m.driver == ActivityDriver::kTime ? m.timed.trial_start_s : 0.0);
+      }));
   out("activity_pct", "%", "activity progress (time over duration)",
       val([&](const Workspace& w) { return 100.0 * w.time_s / m.flexion.duration_s; }));
   out("flexion_deg", "deg", "knee flexion (Grood-Suntay, femur relative to tibia)",
       val([](const Workspace& w) { return w.q[kKneeFlexion] * kDeg; }));
   out("flexion_desired_deg", "deg", "desired knee flexion of the activity",
-      val([&](const Workspace& w) { return m.flexion(w.time_s).flexion_deg; }));
+      val([&](const Workspace& w) { return DesiredFlexion(m, w.time_s).flexion_deg; }));
   out("varus_deg", "deg", "knee varus (+) / valgus (-) of the femur relative to the tibia",
       val([](const Workspace& w) { return -w.q[kKneeAdduction] * kDeg; }));
   out("internal_rotation_deg", "deg",
@@ -177,6 +182,8 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
        [](const Workspace& w) { return w.pelvis_holding_moment_N; });
   vec3("ground_force", "N", "ground reaction force on the foot",
        [](const Workspace& w) { return w.ground_force_N; });
+  out("hip_spring_force_z_N", "N", "contralateral hip spring force on the pelvis (ground Z)",
+      val([](const Workspace& w) { return w.hip_spring_force_N.z(); }));
   vec3("tray_force", "N", "force of the tray on the insert",
        [](const Workspace& w) { return w.tray_force_on_insert_N; });
   vec3("tray_moment", "N_m", "moment of the tray on the insert about the insert origin",

@@ -70,6 +70,8 @@ struct Workspace {
 
   // Dynamics stage: generalised forces per source, summed in one place (engine/dynamics.cc).
   VectorQ qfrc_ligament, qfrc_muscle, qfrc_contact, qfrc_gravity, qfrc_bias, qfrc_applied;
+  VectorQ qfrc_hip_spring;             // contralateral hip spring (MODEL.md §5.5)
+  Eigen::Vector3d hip_spring_force_N;  // its force on the pelvis at the hip centre, N
   VectorQ qfrc_quadriceps_unit;  // generalised force per newton of F_Q (qacc is linear in F_Q)
   MatrixQ mass_matrix;
   Eigen::LLT<MatrixQ> mass_factor;

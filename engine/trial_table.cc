@@ -1,0 +1,123 @@
+#include "engine/trial_table.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "engine/config.h"
+
+namespace genu {
+namespace {
+
+std::string Trim(const std::string& s) {
+  const size_t b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const size_t e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> SplitCells(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(Trim(cell));
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+}  // namespace
+
+TrialTable ParseTrialTable(const std::string& text, const std::string& path) {
+  TrialTable table;
+  table.path = path;
+  std::istringstream in(text);
+  std::string line;
+  int row = 0;
+  bool have_header = false;
+  while (std::getline(in, line)) {
+    ++row;
+    if (Trim(line).empty()) continue;
+    std::vector<std::string> cells = SplitCells(line);
+    if (!have_header) {
+      for (const std::string& name : cells) {
+        if (name.empty()) {
+          throw ConfigError(path + ":" + std::to_string(row) + ": empty column name in the header");
+        }
+      }
+      table.names = cells;
+      table.columns.assign(cells.size(), {});
+      have_header = true;
+      continue;
+    }
+    if (cells.size() != table.names.size()) {
+      throw ConfigError(path + ":" + std::to_string(row) + ": " + std::to_string(cells.size()) +
+                        " cells, the header has " + std::to_string(table.names.size()));
+    }
+    for (size_t j = 0; j < cells.size(); ++j) {
+      const char* begin = cells[j].c_str();
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(begin, &end);
+      if (cells[j].empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+        throw ConfigError(path + ":" + std::to_string(row) + ": column " + table.names[j] +
+                          " = \"" + cells[j] + "\": not a finite number");
+      }
+      table.columns[j].push_back(v);
+    }
+  }
+  if (!have_header) throw ConfigError(path + ": empty file (expected a header row of names)");
+  if (table.rows() < 2) {
+    throw ConfigError(path + ": " + std::to_string(table.rows()) +
+                      " data rows; a trial needs at least 2");
+  }
+  return table;
+}
+
+TrialTable ReadTrialTable(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw ConfigError(path + ": cannot read the trial table (" + std::strerror(errno) + ")");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseTrialTable(text.str(), path);
+}
+
+bool TrialTable::HasColumn(const std::string& name) const {
+  for (const std::string& n : names) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+const std::vector<double>& TrialTable::Column(const std::string& name,
+                                              const std::string& wanted_by) const {
+  for (size_t j = 0; j < names.size(); ++j) {
+    if (names[j] == name) return columns[j];
+  }
+  std::string present;
+  for (const std::string& n : names) present += (present.empty() ? "" : ", ") + n;
+  throw ConfigError(path + ": no column \"" + name + "\" (asked for by " + wanted_by +
+                    "; columns present: " + present + ")");
+}
+
+const std::vector<double>& TrialTable::TimeColumn(const std::string& name,
+                                                  const std::string& wanted_by) const {
+  const std::vector<double>& t = Column(name, wanted_by);
+  for (size_t i = 1; i < t.size(); ++i) {
+    if (!(t[i] > t[i - 1])) {
+      std::ostringstream msg;
+      msg.precision(10);
+      // Data row i + 1 follows the header: file row i + 2 (blank lines aside).
+      msg << path << ": column " << name << " must increase strictly, but data row " << i + 1
+          << " has " << t[i] << " after " << t[i - 1];
+      throw ConfigError(msg.str());
+    }
+  }
+  return t;
+}
+
+}  // namespace genu

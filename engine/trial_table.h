@@ -1,0 +1,36 @@
+// (CSV file of a measured trial) => named columns of numbers
+//
+// The measured trials (e.g. the Grand Challenge files in shared/data: kinematics_right_leg.csv,
+// goniometer.csv, knee_forces.csv) are comma-separated tables with one header row of column
+// names and one row of numbers per sample, the first column usually time_s. Problems are
+// ConfigErrors that name the file, the row or column and the rule: a file that cannot be read,
+// a row of the wrong length, a cell that is not a number, a missing column (listing the ones
+// present), a time column that does not strictly increase.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace genu {
+
+struct TrialTable {
+  std::string path;
+  std::vector<std::string> names;            // header, in file order
+  std::vector<std::vector<double>> columns;  // columns[j][row]
+
+  int rows() const { return columns.empty() ? 0 : static_cast<int>(columns[0].size()); }
+  bool HasColumn(const std::string& name) const;
+  // The column; a missing one is a ConfigError naming what asked for it (e.g. the config key)
+  // and listing the columns present.
+  const std::vector<double>& Column(const std::string& name, const std::string& wanted_by) const;
+  // The column, checked to increase strictly (a time axis); the error names the first data
+  // row (counted from 1) that does not.
+  const std::vector<double>& TimeColumn(const std::string& name,
+                                        const std::string& wanted_by) const;
+};
+
+TrialTable ReadTrialTable(const std::string& path);
+// The same from text already in memory; path only names it in errors.
+TrialTable ParseTrialTable(const std::string& text, const std::string& path);
+
+}  // namespace genu
