@@ -10,7 +10,10 @@ genu_test(engine_tests
     model_builder_test.cc
     outputs_test.cc
     ligament_test.cc
+    measured_activity_test.cc
     polynomial_surface_test.cc
+    time_series_test.cc
+    trial_table_test.cc
     stl_test.cc
     wrapping_test.cc
   LIBS genu_engine

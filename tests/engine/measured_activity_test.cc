@@ -1,0 +1,271 @@
+// Activities driven by a measured trial (activity.type = "measured"): loading and mapping the
+// trial onto the prescribed motions, the errors for bad trials and windows, and the exactness
+// of the time-driven kinematics (velocities and bias accelerations against finite differences
+// of the poses in time). The trial files are written by the test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "engine/config.h"
+#include "engine/controller.h"
+#include "engine/forward.h"
+#include "engine/model_builder.h"
+
+namespace genu {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::filesystem::path TestDir() {
+  const auto dir = std::filesystem::temp_directory_path() / "genu_measured_activity";
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// A synthetic trial at 100 Hz over [0, 2] s: a smooth knee bend and its hip and ankle angles.
+double Knee(double t) { return 30.0 - 20.0 * std::cos(kPi * t); }
+double Hip(double t) { return 5.0 + 10.0 * std::sin(0.5 * kPi * t); }
+double Ankle(double t) { return -3.0 - 8.0 * std::sin(0.5 * kPi * t); }
+
+std::string WriteTrial(const std::string& name) {
+  std::ostringstream csv;
+  csv << "time_s,hip_flexion_deg,knee_flexion_deg,ankle_plantar_flexion_deg\n";
+  csv.precision(12);
+  for (int i = 0; i <= 200; ++i) {
+    const double t = 0.01 * i;
+    csv << t << "," << Hip(t) << "," << Knee(t) << "," << Ankle(t) << "\n";
+  }
+  const std::string path = (TestDir() / name).string();
+  std::ofstream(path) << csv.str();
+  return path;
+}
+
+// A run file next to the trial, naming it by a relative path.
+std::string WriteRunFile(const std::string& name, const std::string& extra) {
+  WriteTrial("leg.csv");
+  const std::string path = (TestDir() / name).string();
+  // The base keys, unless the extra text sets them (TOML forbids setting a key twice).
+  std::string base = "[activity]\ntype = \"measured\"\n";
+  for (const char* kv : {"kinematics_csv = \"leg.csv\"", "start_s = 0.5", "end_s = 1.5"}) {
+    const std::string key = std::string(kv).substr(0, std::string(kv).find(' '));
+    if (extra.find(key + " =") != 0 && extra.find("\n" + key + " =") == std::string::npos) {
+      base += std::string(kv) + "\n";
+    }
+  }
+  std::ofstream(path) << base << extra;
+  return path;
+}
+
+Config MeasuredConfig(const std::string& extra = "") {
+  Config c = Config::Defaults();
+  c.MergeFile(WriteRunFile("run.toml", extra));
+  return c;
+}
+
+std::string BuildError(const Config& c) {
+  try {
+    BuildModel(c);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MeasuredActivity, MapsTheTrialOntoTheTimedMotions) {
+  const Model m = BuildModel(MeasuredConfig("filter_cutoff_hz = 0.0\n"));
+  EXPECT_EQ(m.driver, ActivityDriver::kTime);
+  EXPECT_DOUBLE_EQ(m.timed.trial_start_s, 0.5);
+  EXPECT_DOUBLE_EQ(m.flexion.duration_s, 1.0);
+  EXPECT_NEAR(m.flexion.start_deg, Knee(0.5), 1e-9);
+  EXPECT_NEAR(m.q_initial[kKneeFlexion] * 180.0 / kPi, Knee(0.5), 1e-9);
+  for (double t = 0.0; t <= 1.0; t += 0.1) {
+    const double trial_t = 0.5 + t;
+    const FlexionProfile::Sample d = DesiredFlexion(m, t);
+    EXPECT_NEAR(d.flexion_deg, Knee(trial_t), 1e-5) << t;
+    EXPECT_NEAR(d.rate_deg_per_s, 20.0 * kPi * std::sin(kPi * trial_t), 2e-3) << t;
+    EXPECT_NEAR(d.accel_deg_per_s2, 20.0 * kPi * kPi * std::cos(kPi * trial_t), 0.05) << t;
+    // Tibia lean on the foot = dorsiflexion; pelvis = hip - knee + tibia lean in ground.
+    EXPECT_NEAR(m.timed.tibia_lean_deg(trial_t), -Ankle(trial_t), 1e-5);
+    EXPECT_NEAR(m.timed.trunk_flexion_deg(trial_t), Hip(trial_t) - Knee(trial_t) - Ankle(trial_t),
+                1e-5);
+    EXPECT_NEAR(m.timed.foot_heel_rise_deg(trial_t), 0.0, 1e-12);
+  }
+}
+
+TEST(MeasuredActivity, FilterLeavesASlowTrialAlmostUnchanged) {
+  const Model m = BuildModel(MeasuredConfig());  // 6 Hz against a 0.5 Hz bend
+  for (double t = 0.0; t <= 1.0; t += 0.1) {
+    EXPECT_NEAR(DesiredFlexion(m, t).flexion_deg, Knee(0.5 + t), 0.01) << t;
+  }
+}
+
+TEST(MeasuredActivity, TimeDrivenKinematicsMatchFiniteDifferencesInTime) {
+  // With u = 0 every body moves only through the prescribed motions: its velocity and bias
+  // acceleration are the first and second time derivatives of its pose.
+  const Model m = BuildModel(MeasuredConfig());
+  Workspace ws(m), wp(m), wm(m);
+  const double t = 0.37, h = 1e-4;
+  for (Workspace* w : {&ws, &wp, &wm}) {
+    w->q = m.q_initial;
+    w->u.setZero();
+  }
+  ws.time_s = t;
+  wp.time_s = t + h;
+  wm.time_s = t - h;
+  ComputeKinematics(m, ws);
+  ComputeKinematics(m, wp);
+  ComputeKinematics(m, wm);
+  for (int b : {kFoot, kTibia, kFemur, kPelvis}) {
+    const BodyKinematics &k = ws.body[b], &kp = wp.body[b], &km = wm.body[b];
+    const Eigen::Vector3d v_fd = (kp.p_NoBo_N - km.p_NoBo_N) / (2 * h);
+    const Eigen::Vector3d a_fd = (kp.p_NoBo_N - 2 * k.p_NoBo_N + km.p_NoBo_N) / (h * h);
+    EXPECT_LT((k.v_NBo_N - v_fd).norm(), 1e-6) << BodyName(b);
+    EXPECT_LT((k.a_bias_Bo_N - a_fd).norm(), 1e-3 * (1 + a_fd.norm())) << BodyName(b);
+    const Eigen::Matrix3d Rdot = (kp.R_NB - km.R_NB) / (2 * h);
+    const Eigen::Matrix3d W = Rdot * k.R_NB.transpose();
+    const Eigen::Vector3d w_fd(W(2, 1), W(0, 2), W(1, 0));
+    EXPECT_LT((k.w_NB_N - w_fd).norm(), 1e-6) << BodyName(b);
+  }
+  // The tibia leans forward by the dorsiflexion: about -Z of ground.
+  const double lean = -Ankle(0.5 + t) * kPi / 180.0;
+  EXPECT_NEAR(std::atan2(ws.body[kTibia].R_NB(0, 1), ws.body[kTibia].R_NB(1, 1)), lean, 1e-3);
+}
+
+TEST(MeasuredActivity, FootPivotsOnTheHeelThenOnTheForefoot) {
+  // A heel rise ramp from a written foot table: before the switch the heel stays on the
+  // ground origin, after it the forefoot stays where it was at the switch.
+  std::ostringstream foot;
+  foot << "time_s,pitch_deg\n";
+  for (int i = 0; i <= 200; ++i) {
+    const double t = 0.01 * i;
+    foot << t << "," << 2.0 + 10.0 * t * t << "\n";
+  }
+  std::ofstream((TestDir() / "foot.csv").string()) << foot.str();
+  const Model m = BuildModel(
+      MeasuredConfig("[activity.foot]\ncsv = \"foot.csv\"\nheel_rise_column = \"pitch_deg\"\n"
+                     "heel_rise_offset_deg = 2.0\npivot_switch_s = 1.0\n"));
+  auto point = [&](double t, const Eigen::Vector3d& p_Foot) {
+    Workspace ws(m);
+    ws.time_s = t;
+    ComputeKinematics(m, ws);
+    return Eigen::Vector3d(ws.body[kFoot].p_NoBo_N + ws.body[kFoot].R_NB * p_Foot);
+  };
+  const Eigen::Vector3d& heel = m.timed.p_FootoHeel_Foot;
+  const Eigen::Vector3d& fore = m.timed.p_FootoForefoot_Foot;
+  EXPECT_LT(point(0.1, heel).norm(), 1e-12);
+  EXPECT_LT(point(0.45, heel).norm(), 1e-12);
+  EXPECT_LT((point(0.6, fore) - point(0.9, fore)).norm(), 1e-12);
+  EXPECT_LT((point(0.5 - 1e-9, fore) - point(0.5, fore)).norm(), 1e-8);  // continuous switch
+  EXPECT_GT(point(0.9, heel).y(), 0.01);                                 // the heel has lifted
+  // Heel rise of 10 t^2 deg - offset: 10 deg at trial time 1 s.
+  Workspace ws(m);
+  ws.time_s = 0.5;
+  ComputeKinematics(m, ws);
+  EXPECT_NEAR(std::atan2(ws.body[kFoot].R_NB(0, 1), ws.body[kFoot].R_NB(1, 1)), 10.0 * kPi / 180.0,
+              1e-3);
+}
+
+TEST(MeasuredActivity, TorsoMassWindowsAndHipSpring) {
+  const Model m = BuildModel(MeasuredConfig(
+      "[activity.torso_mass]\nwindows_s = [0.8, 1.2]\nramp_s = 0.02\n"
+      "[activity.hip_spring]\nstiffness_n_per_mm = 2.0\ndamping_n_s_per_mm = 0.1\n"));
+  ASSERT_EQ(m.torso_mass.windows_s.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.torso_mass.Factor(0.0), 1.0);
+  EXPECT_NEAR(m.torso_mass.Factor(0.3), 1.5, 1e-12);  // halfway up the ramp at the start
+  EXPECT_DOUBLE_EQ(m.torso_mass.Factor(0.5), 2.0);
+  EXPECT_NEAR(m.torso_mass.Factor(0.7), 1.5, 1e-12);
+  EXPECT_DOUBLE_EQ(m.torso_mass.Factor(0.9), 1.0);
+  // The spring pulls the hip back to its initial ML position: displace the femur laterally.
+  Workspace ws(m);
+  ws.q[kKneeTz] += 0.002;
+  Forward(m, ws);
+  EXPECT_NEAR(ws.hip_spring_force_N.z(),
+              -2000.0 * (ws.body[kPelvis].p_NoBo_N.z() - m.hip_spring.z0_m), 1e-9);
+  EXPECT_LT(ws.hip_spring_force_N.z(), -1.0);
+  const VectorQ expected = ws.body[kPelvis].J_o.transpose() * ws.hip_spring_force_N;
+  EXPECT_LT((ws.qfrc_hip_spring - expected).norm(), 1e-12);
+  // The pelvis's weight doubles inside the window.
+  Workspace w0(m), w1(m);
+  w1.time_s = 0.5;
+  Forward(m, w0);
+  Forward(m, w1);
+  EXPECT_GT(std::abs(w1.qfrc_gravity[kKneeTy]), 1.3 * std::abs(w0.qfrc_gravity[kKneeTy]));
+}
+
+TEST(MeasuredActivity, RelativePathResolvesAgainstTheConfigFile) {
+  // run.toml names "leg.csv"; the working directory is elsewhere.
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(std::filesystem::temp_directory_path());
+  EXPECT_NO_THROW(BuildModel(MeasuredConfig()));
+  std::filesystem::current_path(cwd);
+}
+
+TEST(MeasuredActivity, ErrorsNameTheFileKeyValueAndRule) {
+  const std::string run = (TestDir() / "run.toml").string();
+  // Missing file.
+  Config missing = MeasuredConfig("kinematics_csv = \"nope.csv\"\n");
+  std::string e = BuildError(missing);
+  EXPECT_NE(e.find("nope.csv: cannot read the trial table"), std::string::npos) << e;
+  // Empty path.
+  e = BuildError(MeasuredConfig("kinematics_csv = \"\"\n"));
+  EXPECT_NE(e.find("activity.kinematics_csv = '': a measured activity needs this file"),
+            std::string::npos)
+      << e;
+  // Missing column: names the key that asked and lists the columns present.
+  e = BuildError(MeasuredConfig("[activity.columns]\nhip_flexion = \"hip_deg\"\n"));
+  EXPECT_NE(e.find("no column \"hip_deg\" (asked for by activity.columns.hip_flexion"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("columns present: time_s, hip_flexion_deg"), std::string::npos) << e;
+  // Window outside the data.
+  e = BuildError(MeasuredConfig("end_s = 2.5\n"));
+  EXPECT_NE(e.find(run + ": activity.end_s = 2.5: must lie after activity.start_s and inside "
+                         "the trial (the data of "),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("span [0, 2] s"), std::string::npos) << e;
+  e = BuildError(MeasuredConfig("start_s = -1.0\n"));
+  EXPECT_NE(e.find("activity.start_s = -1: outside the trial"), std::string::npos) << e;
+  e = BuildError(MeasuredConfig("end_s = 0.4\n"));
+  EXPECT_NE(e.find("activity.end_s = 0.4: must lie after activity.start_s"), std::string::npos)
+      << e;
+  // Non-monotonic time.
+  std::ofstream((TestDir() / "back.csv").string())
+      << "time_s,knee_flexion_deg,hip_flexion_deg,ankle_plantar_flexion_deg\n"
+         "0,1,0,0\n1,2,0,0\n0.5,3,0,0\n2,4,0,0\n";
+  e = BuildError(MeasuredConfig("kinematics_csv = \"back.csv\"\n"));
+  EXPECT_NE(e.find("back.csv: column time_s must increase strictly, but data row 3 has 0.5 "
+                   "after 1"),
+            std::string::npos)
+      << e;
+  // Filter above the Nyquist frequency of a 100 Hz trial.
+  e = BuildError(MeasuredConfig("filter_cutoff_hz = 60.0\n"));
+  EXPECT_NE(e.find("activity.filter_cutoff_hz = 60: must lie below the Nyquist frequency"),
+            std::string::npos)
+      << e;
+  // Odd torso windows.
+  e = BuildError(MeasuredConfig("[activity.torso_mass]\nwindows_s = [0.6]\n"));
+  EXPECT_NE(e.find("activity.torso_mass.windows_s = [0.6]: expected pairs"), std::string::npos)
+      << e;
+}
+
+TEST(MeasuredActivity, KneeOnlyGoniometerTrialLoads) {
+  // goniometer.csv: time and the knee angle only; the other angles map to "".
+  std::ostringstream csv;
+  csv << "time_s,goniometer_deg\n";
+  for (int i = 0; i <= 200; ++i) csv << 0.01 * i << "," << Knee(0.01 * i) << "\n";
+  std::ofstream((TestDir() / "goniometer.csv").string()) << csv.str();
+  const Model m = BuildModel(
+      MeasuredConfig("kinematics_csv = \"goniometer.csv\"\n[activity.columns]\nknee_flexion = "
+                     "\"goniometer_deg\"\nhip_flexion = \"\"\nankle_plantar_flexion = \"\"\n"));
+  EXPECT_NEAR(DesiredFlexion(m, 0.5).flexion_deg, Knee(1.0), 0.01);
+  EXPECT_NEAR(m.timed.tibia_lean_deg(1.0), 0.0, 1e-12);
+  EXPECT_NEAR(m.timed.trunk_flexion_deg(1.0), -Knee(1.0), 0.01);
+}
+
+}  // namespace
+}  // namespace genu
