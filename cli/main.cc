@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   genu::cli::RegisterOutcomes(app);
   genu::cli::RegisterReport(app);
   genu::cli::RegisterExportGeometry(app);
+  genu::cli::RegisterImportOsim(app);
   genu::cli::RegisterInfo(app);
   try {
     app.parse(argc, argv);

@@ -470,7 +470,10 @@ ReferencePoseSpec ReadReferencePose(const Config& c) {
   const Eigen::Vector3d knee_mm = c.Vector3(p + ".knee_translation_mm");
   const Eigen::Vector3d pf_deg = c.Vector3(p + ".pf_angles_deg");
   const Eigen::Vector3d pf_mm = c.Vector3(p + ".pf_translation_mm");
-  spec.q << knee_deg * kDeg, knee_mm * kMm, pf_deg * kDeg, pf_mm * kMm;
+  spec.q.segment<3>(kKneeFlexion) = knee_deg * kDeg;
+  spec.q.segment<3>(kKneeTx) = knee_mm * kMm;
+  spec.q.segment<3>(kPfFlexion) = pf_deg * kDeg;
+  spec.q.segment<3>(kPfTx) = pf_mm * kMm;
   return spec;
 }
 

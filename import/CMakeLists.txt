@@ -1,6 +1,7 @@
 # import: readers of other tools' subject and implant data (MeshLab picked points, the Grand
 # Challenge data sets, OpenSim models) that write genu configuration files.
 add_library(genu_import
+  osim.cc
   picked_points.cc
 )
 target_link_libraries(genu_import PUBLIC genu_engine PRIVATE tinyxml2::tinyxml2)

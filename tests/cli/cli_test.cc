@@ -51,8 +51,8 @@ TEST(Cli, EverySubcommandHasHelp) {
   const CommandResult root = Genu("--help");
   EXPECT_EQ(root.exit_code, 0);
   EXPECT_NE(root.output.find("Exit codes"), std::string::npos) << root.output;
-  for (const char* sub :
-       {"simulate", "config", "check", "outcomes", "report", "export-geometry", "info"}) {
+  for (const char* sub : {"simulate", "config", "check", "outcomes", "report", "export-geometry",
+                          "import-osim", "info"}) {
     EXPECT_NE(root.output.find(sub), std::string::npos) << sub;
     const CommandResult r = Genu(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
@@ -295,6 +295,43 @@ TEST(Cli, ExportGeometryWritesPosedStlAndTransforms) {
   EXPECT_NE(text.str().find("\"femur\": [["), std::string::npos) << text.str();
   // A missing result file is bad input.
   EXPECT_EQ(Genu("export-geometry /nonexistent.h5 --time 0 -o " + dir).exit_code, 2);
+}
+
+}  // namespace
+
+namespace {
+
+// genu import-osim on the DM model of the 6th Grand Challenge (shared data), end to end.
+TEST(CliImportOsim, WritesSubjectImplantRunFileAndListsWhatItDoesNotRepresent) {
+  const std::string model = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc6-dm/DM.osim";
+  if (std::FILE* f = std::fopen(model.c_str(), "r")) {
+    std::fclose(f);
+  } else {
+    GTEST_SKIP() << model << " is absent";
+  }
+  const std::string dir = "/tmp/genu_cli_test_import_osim";
+  const CommandResult r = Genu("import-osim " + model + " -o " + dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("DM: 149 ligament bundles"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not represented: body femur_l"), std::string::npos) << r.output;
+  for (const char* f : {"/subject.toml", "/implant.toml", "/run.toml", "/import_report.txt",
+                        "/meshes/femoral_component.stl"}) {
+    std::ifstream in(dir + f);
+    EXPECT_TRUE(in.good()) << dir << f;
+  }
+  // The subject alone, over the default implant and activity, is a valid configuration.
+  const CommandResult check = Genu("check " + dir + "/subject.toml");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
+TEST(CliImportOsim, MissingOrMalformedModelIsBadInput) {
+  EXPECT_EQ(Genu("import-osim /nonexistent.osim -o /tmp/genu_cli_test_x").exit_code, 2);
+  const std::string path = WriteTemp("broken.osim", "<OpenSimDocument><Model name=\"x\">");
+  const CommandResult r = Genu("import-osim " + path + " -o /tmp/genu_cli_test_broken");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("genu import-osim: bad input: " + path + ": malformed XML"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace

@@ -3,3 +3,7 @@ genu_test(import_tests
     picked_points_test.cc
   LIBS genu_import
   LABELS unit)
+
+# The OpenSim import against an independent Python computation (needs GENU_PYTHON with numpy and
+# the shared data; skips without them).
+genu_test(osim_import_tests SOURCES osim_test.cc LIBS genu_import LABELS unit)

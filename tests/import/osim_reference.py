@@ -1,0 +1,185 @@
+#!/usr/bin/env python3
+"""Independent reference for the OpenSim import: ligament path lengths at the default pose.
+
+Reads an OpenSim 4 model with xml.etree, poses every body at the coordinates' default values
+(CustomJoint SpatialTransforms: three rotations about their axes applied in order, each about
+the frame the previous ones produced, then three translations along axes of the parent offset
+frame; PhysicalOffsetFrames rotate by a body-fixed X-Y-Z sequence), and prints one line per
+Blankevoort1991Ligament: name, path length in m (the polyline through its path points, as a
+path with no wrap contact has), slack length in m. With --wraps it also names the wrap objects
+whose surface a straight segment of the path crosses at that pose.
+
+Usage: osim_reference.py MODEL.osim [--wraps]
+"""
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+
+def rotation(axis, angle):
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def xyz_body_fixed(angles):
+    return rotation([1, 0, 0], angles[0]) @ rotation([0, 1, 0], angles[1]) @ rotation(
+        [0, 0, 1], angles[2])
+
+
+def numbers(text):
+    return np.array([float(v) for v in text.split()])
+
+
+def evaluate(function, x):
+    tag = function.tag
+    if tag == "Constant":
+        return float(function.findtext("value"))
+    if tag == "LinearFunction":
+        c = numbers(function.findtext("coefficients"))
+        return c[0] * x + c[1]
+    if tag == "PolynomialFunction":
+        c = numbers(function.findtext("coefficients"))  # highest power first
+        return float(np.polyval(c, x))
+    raise ValueError("function %s is not evaluated by the reference" % tag)
+
+
+class Model:
+    def __init__(self, path):
+        self.model = ET.parse(path).getroot().find("Model")
+        self.coordinates = {}
+        for c in self.model.iter("Coordinate"):
+            self.coordinates[c.get("name")] = float(c.findtext("default_value"))
+        # Frames: name -> (parent frame name, R, p) of the frame in its parent.
+        self.frames = {"ground": None}
+        for body in self.model.find("BodySet/objects"):
+            self.frames[body.get("name")] = "body"
+            for f in body.findall("components/PhysicalOffsetFrame"):
+                self.add_offset(f, body.get("name"))
+        self.joint_of = {}
+        for joint in self.model.find("JointSet/objects"):
+            for f in joint.findall("frames/PhysicalOffsetFrame"):
+                self.add_offset(f, None, joint.get("name"))
+            child = self.resolve(joint.findtext("socket_child_frame"), joint.get("name"))
+            parent = self.resolve(joint.findtext("socket_parent_frame"), joint.get("name"))
+            self.joint_of[self.body_of(child)] = (joint, parent, child)
+        self.cache = {}
+
+    def add_offset(self, f, owner_body, joint=None):
+        parent = f.findtext("socket_parent")
+        if parent == "..":
+            parent = owner_body
+        parent = parent.split("/")[-1]
+        name = f.get("name") if joint is None else joint + "/" + f.get("name")
+        self.frames[name] = (parent, xyz_body_fixed(numbers(f.findtext("orientation"))),
+                             numbers(f.findtext("translation")))
+
+    def resolve(self, name, joint):
+        if joint + "/" + name in self.frames:
+            return joint + "/" + name
+        return name.split("/")[-1]
+
+    def body_of(self, frame):
+        while isinstance(self.frames[frame], tuple):
+            frame = self.frames[frame][0]
+        return frame
+
+    def frame_in_body(self, frame):
+        R, p = np.eye(3), np.zeros(3)
+        while isinstance(self.frames[frame], tuple):
+            parent, R_pf, p_pf = self.frames[frame]
+            R, p = R_pf @ R, R_pf @ p + p_pf
+            frame = parent
+        return R, p
+
+    def joint_transform(self, joint):
+        R, p = np.eye(3), np.zeros(3)
+        axes = joint.findall("SpatialTransform/TransformAxis")
+        for i, axis in enumerate(axes):
+            names = (axis.findtext("coordinates") or "").split()
+            x = self.coordinates[names[0]] if names else 0.0
+            function = [e for e in axis if e.tag not in ("coordinates", "axis")][0]
+            value = evaluate(function, x)
+            direction = numbers(axis.findtext("axis"))
+            if i < 3:
+                R = R @ rotation(direction, value)
+            else:
+                p = p + value * direction / np.linalg.norm(direction)
+        return R, p
+
+    def pose(self, body):
+        """R, p of a body in ground."""
+        if body == "ground":
+            return np.eye(3), np.zeros(3)
+        if body in self.cache:
+            return self.cache[body]
+        joint, parent, child = self.joint_of[body]
+        R_gp, p_gp = self.pose(self.body_of(parent))
+        R_pf, p_pf = self.frame_in_body(parent)
+        R_cm, p_cm = self.frame_in_body(child)
+        R_fm, p_fm = self.joint_transform(joint)
+        R_gf, p_gf = R_gp @ R_pf, R_gp @ p_pf + p_gp
+        R_gm, p_gm = R_gf @ R_fm, R_gf @ p_fm + p_gf
+        # The child's frame M sits at R_cm, p_cm in the child body.
+        R_gb = R_gm @ R_cm.T
+        p_gb = p_gm - R_gb @ p_cm
+        self.cache[body] = (R_gb, p_gb)
+        return R_gb, p_gb
+
+    def point(self, frame, location):
+        body = self.body_of(frame.split("/")[-1])
+        R_bf, p_bf = self.frame_in_body(frame.split("/")[-1])
+        R, p = self.pose(body)
+        return R @ (R_bf @ location + p_bf) + p
+
+    def wrap_objects(self):
+        out = {}
+        for body in self.model.find("BodySet/objects"):
+            for w in body.findall("WrapObjectSet/objects/*"):
+                out[w.get("name")] = (body.get("name"), w)
+        return out
+
+
+def crosses(model, body, w, a, b):
+    """True if the straight segment a-b (ground) enters the wrap object's volume."""
+    R_gb, p_gb = model.pose(body)
+    R_bw = xyz_body_fixed(numbers(w.findtext("xyz_body_rotation")))
+    p_bw = numbers(w.findtext("translation"))
+    R, p = R_gb @ R_bw, R_gb @ p_bw + p_gb
+    s = np.linspace(0.0, 1.0, 2001)
+    pts = (R.T @ ((a[None, :] + s[:, None] * (b - a)[None, :]) - p).T).T
+    if w.tag == "WrapEllipsoid":
+        d = numbers(w.findtext("dimensions"))
+        return bool(np.any(np.sum((pts / d) ** 2, axis=1) < 1.0))
+    if w.tag == "WrapCylinder":
+        r = float(w.findtext("radius"))
+        half = 0.5 * float(w.findtext("length"))
+        inside = (pts[:, 0] ** 2 + pts[:, 1] ** 2 < r * r) & (np.abs(pts[:, 2]) < half)
+        return bool(np.any(inside))
+    return None
+
+
+def main():
+    model = Model(sys.argv[1])
+    show_wraps = "--wraps" in sys.argv[2:]
+    wraps = model.wrap_objects() if show_wraps else {}
+    for lig in model.model.iter("Blankevoort1991Ligament"):
+        pts = [model.point(p.findtext("socket_parent_frame"), numbers(p.findtext("location")))
+               for p in lig.findall("GeometryPath/PathPointSet/objects/PathPoint")]
+        length = sum(np.linalg.norm(pts[i + 1] - pts[i]) for i in range(len(pts) - 1))
+        line = "%s %.12f %.12f" % (lig.get("name"), length, float(lig.findtext("slack_length")))
+        if show_wraps:
+            hit = []
+            for pw in lig.findall("GeometryPath/PathWrapSet/objects/PathWrap"):
+                name = pw.findtext("wrap_object")
+                body, w = wraps[name]
+                if any(crosses(model, body, w, pts[i], pts[i + 1]) for i in range(len(pts) - 1)):
+                    hit.append(name)
+            line += " " + (",".join(hit) if hit else "-")
+        print(line)
+
+
+if __name__ == "__main__":
+    main()

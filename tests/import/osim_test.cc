@@ -1,0 +1,294 @@
+// The OpenSim import (import/osim.cc): the DM model of the 6th Grand Challenge through genu's own
+// Model, against an independent computation (tests/import/osim_reference.py, numpy + xml.etree)
+// of every ligament's path length at the .osim default pose; and bad input.
+#include "import/osim.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "engine/config.h"
+#include "engine/kinematics.h"
+#include "engine/model_builder.h"
+#include "engine/workspace.h"
+
+namespace genu {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string DataDir() {
+  if (const char* env = std::getenv("GENU_DATA_DIR")) return env;
+  return std::string(GENU_SOURCE_DIR) + "/../shared/data";
+}
+std::string DmModel() { return DataDir() + "/gc6-dm/DM.osim"; }
+
+bool PythonWithNumpy() {
+  const std::string python = GENU_PYTHON;
+  return !python.empty() &&
+         std::system((python + " -c 'import numpy' >/dev/null 2>&1").c_str()) == 0;
+}
+
+struct ReferenceBundle {
+  double length_m, slack_m;
+};
+
+// name -> (path length at the default pose, slack length) from the reference script.
+std::map<std::string, ReferenceBundle> ReferenceLengths(const std::string& osim) {
+  const std::string command = std::string(GENU_PYTHON) + " " + GENU_SOURCE_DIR +
+                              "/tests/import/osim_reference.py '" + osim + "'";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::map<std::string, ReferenceBundle> out;
+  if (pipe == nullptr) return out;
+  std::string text;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) text.append(buffer, n);
+  if (pclose(pipe) != 0) return {};
+  std::istringstream lines(text);
+  std::string name;
+  double length, slack;
+  while (lines >> name >> length >> slack) out[name] = {length, slack};
+  return out;
+}
+
+// The DM import, written out and built into genu's Model (over the default implant and
+// activity: the lengths at a given pose do not depend on them).
+struct DmFixture {
+  OsimImport imported;
+  fs::path dir;
+  Model model;
+};
+
+const DmFixture& Dm() {
+  static const DmFixture f = [] {
+    DmFixture d;
+    d.imported = ImportOsim(DmModel());
+    d.dir = fs::path(testing::TempDir()) / ("osim_import_" + std::to_string(getpid()));
+    WriteOsimImport(d.imported, d.dir.string());
+    Config c = Config::Defaults();
+    c.MergeFile((d.dir / "subject.toml").string());
+    d.model = BuildModel(c);
+    return d;
+  }();
+  return f;
+}
+
+#define SKIP_WITHOUT_DM()                                                                    \
+  if (!fs::exists(DmModel())) {                                                              \
+    GTEST_SKIP() << DmModel() << " is absent (set GENU_DATA_DIR to the shared data folder)"; \
+  }
+
+TEST(OsimImport, LigamentLengthsAtTheDefaultPoseMatchTheIndependentReference) {
+  SKIP_WITHOUT_DM();
+  if (!PythonWithNumpy()) GTEST_SKIP() << "GENU_PYTHON ('" << GENU_PYTHON << "') lacks numpy";
+  const std::map<std::string, ReferenceBundle> reference = ReferenceLengths(DmModel());
+  ASSERT_EQ(reference.size(), 149u) << "the reference script failed or found other bundles";
+  const DmFixture& dm = Dm();
+  const Model& m = dm.model;
+  ASSERT_EQ(m.ligaments.size(), 149u);
+  std::map<std::string, const OsimBundle*> imported;
+  for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
+
+  // genu's kinematics at the reference pose (= the .osim default pose).
+  Workspace ws(m);
+  ws.q = m.q_reference;
+  ws.u.setZero();
+  ComputeKinematics(m, ws);
+  double worst_mm = 0.0;
+  for (const LigamentBundle& lig : m.ligaments) {
+    ASSERT_TRUE(reference.count(lig.name)) << lig.name;
+    ASSERT_TRUE(imported.count(lig.name)) << lig.name;
+    const ReferenceBundle& ref = reference.at(lig.name);
+    const double frozen = imported.at(lig.name)->frozen_length_m;
+    const double genu_length =
+        (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm() + frozen;
+    EXPECT_NEAR(genu_length, ref.length_m, 1e-4) << lig.name;  // 0.1 mm
+    worst_mm = std::max(worst_mm, 1e3 * std::abs(genu_length - ref.length_m));
+    // The slack length genu derives from the reference-pose strain is the .osim one.
+    EXPECT_NEAR(lig.law.slack_length_m + frozen, ref.slack_m, 1e-9) << lig.name;
+  }
+  RecordProperty("worst_length_error_mm", std::to_string(worst_mm));
+  EXPECT_LT(worst_mm, 1e-6);  // in fact the same to round-off
+}
+
+TEST(OsimImport, BundleLawReproducesBlankevoort1991WithTheOsimParameters) {
+  SKIP_WITHOUT_DM();
+  const DmFixture& dm = Dm();
+  std::map<std::string, const OsimBundle*> imported;
+  for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
+  for (const LigamentBundle& lig : dm.model.ligaments) {
+    const OsimBundle& b = *imported.at(lig.name);
+    // OpenSim's Blankevoort1991Ligament with its defaults (transition strain 0.06, damping
+    // 0.003): k = linear_stiffness / slack_length in N/m, e1 = 0.03.
+    BlankevoortBundle osim;
+    osim.stiffness_N_per_m = b.linear_stiffness_N / b.slack_length_m;
+    osim.slack_length_m = b.slack_length_m;
+    osim.reference_strain = 0.03;
+    osim.damping_s = 0.003;
+    for (const double strain : {-0.02, 0.01, 0.05, 0.08, 0.15}) {
+      const double L = b.slack_length_m * (1.0 + strain);
+      const double rate = 0.05;  // m/s
+      EXPECT_NEAR(BlankevoortTension(lig.law, L - b.frozen_length_m, rate),
+                  BlankevoortTension(osim, L, rate), 1e-9 * (1.0 + b.linear_stiffness_N))
+          << lig.name << " at strain " << strain;
+    }
+  }
+}
+
+TEST(OsimImport, SegmentsLandmarksMusclesAndWrapFromTheModel) {
+  SKIP_WITHOUT_DM();
+  const DmFixture& dm = Dm();
+  const Model& m = dm.model;
+  // DM.osim: femur_r 9.34239977 kg, tibia_r 2.99427025 kg, patella_r 0.4494863 kg.
+  EXPECT_NEAR(m.bodies[kFemur].mass_kg, 9.34239977, 1e-9);
+  EXPECT_NEAR(m.bodies[kTibia].mass_kg, 2.99427025, 1e-9);
+  EXPECT_NEAR(m.bodies[kPatella].mass_kg, 0.4494863, 1e-9);
+  // talus + calcn + toes.
+  EXPECT_NEAR(m.bodies[kFoot].mass_kg, 0.04149104 + 1.13869862 + 0.18209958, 1e-9);
+  // The femur's own inertia (0.1765, 0.0362015, 0.1765 kg m^2 about its COM).
+  EXPECT_NEAR(m.bodies[kFemur].inertia_Bcm_B(0, 0), 0.1765, 1e-9);
+  EXPECT_NEAR(m.bodies[kFemur].inertia_Bcm_B(1, 1), 0.0362015, 1e-9);
+  // Hip centre: minus the knee's femoral offset (-6.33, -426.668, -1.335) mm.
+  EXPECT_NEAR(m.p_FoHip_F.x(), 0.00633, 1e-12);
+  EXPECT_NEAR(m.p_FoHip_F.y(), 0.426668, 1e-12);
+  // Ankle: the ankle joint's tibial offset (-10.1, -404, 0) mm.
+  EXPECT_NEAR(m.p_ToAnkle_T.y(), -0.404, 1e-12);
+  // The knee's default coordinates: genu's adduction and rotation are minus OpenSim's
+  // knee_add_r and knee_rot_r (the tibia moves on the femur there, the femur on the tibia here).
+  EXPECT_NEAR(m.q_reference[kKneeAdduction], 0.071510118805, 1e-9);
+  EXPECT_NEAR(m.q_reference[kKneeRotation], 0.016737044302, 1e-9);
+  EXPECT_NEAR(m.q_reference[kKneeFlexion], 3.4697146e-05, 1e-12);
+
+  // The knee's muscles: four quadriceps, four hamstrings, two gastrocnemius heads; shares
+  // from max_isometric_force (vasmed 1443.7 N of 5572.1 N).
+  std::map<MuscleGroup, double> share;
+  for (const MuscleFibre& f : m.muscles) share[f.group] += f.share;
+  EXPECT_EQ(m.muscles.size(), 10u);
+  for (const auto& [group, total] : share) EXPECT_NEAR(total, 1.0, 1e-12);
+  for (const MuscleFibre& f : m.muscles) {
+    if (f.name == "vasmed") {
+      EXPECT_NEAR(f.share, 1443.7 / (848.8 + 2255.4 + 1443.7 + 1024.2), 1e-9);
+      EXPECT_EQ(f.origin.body, kFemur);
+      EXPECT_EQ(f.insertion.body, kPatella);
+    }
+    if (f.name == "gasmed") {
+      EXPECT_EQ(f.insertion.body, kFoot);
+    }
+    if (f.name == "recfem") {
+      EXPECT_EQ(f.origin.body, kPelvis);
+    }
+  }
+  // KnExt_at_fem_r: radius 29.5 mm, at (10.6, -418.8, 0) mm in femur_r.
+  ASSERT_EQ(m.wrap_cylinders.size(), 1u);
+  EXPECT_NEAR(m.wrap_cylinders[0].radius_m, 0.0295, 1e-12);
+  EXPECT_NEAR(m.wrap_cylinders[0].p_BoC_B.x(), 0.0106 + 0.00633, 1e-12);
+  EXPECT_NEAR(m.wrap_cylinders[0].p_BoC_B.y(), -0.4188 + 0.426668, 1e-12);
+}
+
+TEST(OsimImport, EveryElementGenuDoesNotRepresentIsListed) {
+  SKIP_WITHOUT_DM();
+  const OsimImport& imported = Dm().imported;
+  auto listed = [&](const std::string& what) {
+    for (const std::string& u : imported.unsupported) {
+      if (u.find(what) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(listed("body femur_l"));                  // contralateral leg
+  EXPECT_TRUE(listed("muscle sart_r"));                 // crosses the knee, no genu group
+  EXPECT_TRUE(listed("ligament ITB_r: 4-point path"));  // held hip segment
+  EXPECT_TRUE(listed("ligament MCLs1: wrap objects"));  // ellipsoid wrap
+  EXPECT_TRUE(listed("Gastroc_at_Condyles_r"));         // ellipsoid muscle wrap
+  EXPECT_TRUE(listed("SpringGeneralizedForce"));        // other forces
+  EXPECT_TRUE(listed("markers: 64"));
+  // The report file has them all.
+  std::ifstream in(Dm().dir / "import_report.txt");
+  std::stringstream report;
+  report << in.rdbuf();
+  for (const std::string& u : imported.unsupported) {
+    EXPECT_NE(report.str().find(u), std::string::npos) << u;
+  }
+  // Meshes: femoral component, two plateaus, the insert's solid, the button.
+  EXPECT_EQ(imported.meshes.size(), 5u);
+  for (const char* f : {"meshes/femoral_component.stl", "meshes/insert_lateral.stl",
+                        "meshes/insert_medial.stl", "meshes/patellar_button.stl"}) {
+    EXPECT_TRUE(fs::exists(Dm().dir / f)) << f;
+    EXPECT_NE(imported.implant_toml.find(f), std::string::npos) << f;
+  }
+  EXPECT_NE(imported.implant_toml.find("youngs_modulus_mpa = 46.3"), std::string::npos);
+}
+
+TEST(OsimImport, PlateausSplitLateralAndMedialInTheTibiaFrame) {
+  SKIP_WITHOUT_DM();
+  for (const auto& [name, mesh] : Dm().imported.meshes) {
+    if (name != "insert_lateral.stl" && name != "insert_medial.stl") continue;
+    double z = 0.0;
+    for (const Eigen::Vector3d& c : mesh.corners) z += c.z();
+    z /= static_cast<double>(mesh.corners.size());
+    if (name == "insert_lateral.stl") {
+      EXPECT_GT(z, 0.01) << "lateral = +Z";
+    } else {
+      EXPECT_LT(z, -0.01) << "medial = -Z";
+    }
+  }
+}
+
+// Small inline models for the errors.
+std::string WriteModel(const std::string& name, const std::string& text) {
+  const fs::path p = fs::path(testing::TempDir()) / (name + std::to_string(getpid()) + ".osim");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string ImportError(const std::string& path) {
+  try {
+    ImportOsim(path);
+  } catch (const OsimError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OsimImport, MissingFileNamesIt) {
+  const std::string e = ImportError("/nonexistent/knee.osim");
+  EXPECT_NE(e.find("/nonexistent/knee.osim: no such file"), std::string::npos) << e;
+}
+
+TEST(OsimImport, MalformedXmlNamesTheFile) {
+  const std::string path = WriteModel("malformed", "<OpenSimDocument><Model name=\"x\">");
+  const std::string e = ImportError(path);
+  EXPECT_NE(e.find(path + ": malformed XML"), std::string::npos) << e;
+}
+
+TEST(OsimImport, MissingKneeBodyListsTheBodies) {
+  const std::string path = WriteModel(
+      "nofemur",
+      "<OpenSimDocument Version=\"40000\"><Model name=\"m\"><BodySet name=\"bodyset\"><objects>"
+      "<Body name=\"pelvis\"><mass>10</mass><mass_center>0 0 0</mass_center>"
+      "<inertia>1 1 1 0 0 0</inertia></Body></objects></BodySet>"
+      "<JointSet name=\"jointset\"><objects /></JointSet></Model></OpenSimDocument>");
+  const std::string e = ImportError(path);
+  EXPECT_NE(e.find("no body \"femur_r\" (bodies: pelvis)"), std::string::npos) << e;
+}
+
+TEST(OsimImport, BadNumberNamesTheElement) {
+  const std::string path = WriteModel(
+      "badmass",
+      "<OpenSimDocument Version=\"40000\"><Model name=\"m\"><BodySet name=\"bodyset\"><objects>"
+      "<Body name=\"femur_r\"><mass>heavy</mass><mass_center>0 0 0</mass_center>"
+      "<inertia>1 1 1 0 0 0</inertia></Body></objects></BodySet></Model></OpenSimDocument>");
+  const std::string e = ImportError(path);
+  EXPECT_NE(e.find("<Body name=\"femur_r\">/<mass>: \"heavy\": not a list of finite numbers"),
+            std::string::npos)
+      << e;
+}
+
+}  // namespace
+}  // namespace genu
