@@ -824,6 +824,11 @@ class Importer {
       std::vector<GenuPoint> pts;
       const XMLElement* path = f->FirstChildElement("GeometryPath");
       for (const XMLElement* p : Children(path, "PathPointSet", "objects")) {
+        if (group && p->Name() != std::string("PathPoint")) {
+          Unsupported("muscle " + name + ": " + p->Name() + " " +
+                      (p->Attribute("name") ? p->Attribute("name") : "") +
+                      " treated as a fixed path point at its location");
+        }
         pts.push_back(Point(doc_.Text(p, "socket_parent_frame"), doc_.Vector3(p, "location"), p));
       }
       if (!group) {
