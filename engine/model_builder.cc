@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "engine/implant_mesh.h"
 #include "engine/implant_pcr.h"
 #include "engine/kinematics.h"
 #include "engine/small_matrix.h"
@@ -67,9 +68,23 @@ void ReadSegments(const Config& c, Model& m) {
 }
 
 // Ligaments the implant family keeps (MODEL.md §6): a PCR knee has no ACL.
-bool Retained(const std::string& implant_type, const std::string& bundle) {
-  if (implant_type == "pcr") return bundle.rfind("acl_", 0) != 0;
+bool Retained(const std::string& implant_family, const std::string& bundle) {
+  if (implant_family == "pcr") return bundle.rfind("acl_", 0) != 0;
   return true;
+}
+
+// The design family of the implant: the type for parametric designs, implant.family for an
+// implant given by meshes (engine/implant_mesh.h).
+std::string ImplantFamily(const Config& c, const std::string& type) {
+  return type == "mesh" ? c.String("implant.family") : type;
+}
+
+// The contact geometry of the implant type (checked by BuildModel).
+PcrImplantGeometry BuildImplantGeometry(const Config& c) {
+  if (c.String("implant.type") == "mesh") {
+    return BuildMeshImplant(MeshImplantParamsFromConfig(c)).geometry;
+  }
+  return BuildPcrImplant(PcrImplantParamsFromConfig(c));
 }
 
 void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) {
@@ -360,7 +375,7 @@ void RotateCloud(PointCloud& cloud, const Eigen::Matrix3d& R) {
 }
 
 void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry) {
-  geometry = BuildPcrImplant(PcrImplantParamsFromConfig(c));
+  geometry = BuildImplantGeometry(c);
   // Surgical placement (MODEL.md §6). Tray: internal/external rotation about Y, then
   // varus (+ lowers the medial side, about -X), then posterior slope (+ raises the anterior
   // edge, about +Z). Femoral component: external rotation (+) about -Y.
@@ -523,11 +538,13 @@ Model BuildModel(const Config& c) {
   try {
     ReadSegments(c, m);
     const std::string type = c.String("implant.type");
-    ReadSoftTissue(c, type, m);
+    ReadSoftTissue(c, ImplantFamily(c, type), m);
     const ReferencePoseSpec reference_pose = ReadReferencePose(c);
     ReadActivity(c, m);
     ReadSolver(c, m);
-    if (type != "pcr") c.Problem("implant.type", "only \"pcr\" is implemented");
+    if (type != "pcr" && type != "mesh") {
+      c.Problem("implant.type", "only \"pcr\" and \"mesh\" are implemented");
+    }
     // Geometry and placement need valid values: stop here with every problem found so far.
     c.ThrowIfProblems();
     PcrImplantGeometry geometry;

@@ -154,6 +154,38 @@ TEST(CliBadInput, UnknownIntegratorListsTheValidOnes) {
                  {"solver.integrator", "euler", "rosenbrock2, dormand_prince45"});
 }
 
+// A mesh implant whose femoral component file is `femur` (the other files need not exist:
+// the femur is read first).
+std::string MeshImplantConfig(const std::string& name, const std::string& femur) {
+  return WriteTemp(name,
+                   "[implant]\ntype = \"mesh\"\n[implant.femur]\nstl_file = \"" + femur +
+                       "\"\n[implant.insert]\nlateral_stl_file = \"l.stl\"\n"
+                       "medial_stl_file = \"m.stl\"\n[implant.patella]\nstl_file = \"p.stl\"\n");
+}
+
+TEST(CliBadInput, MissingStlNamesTheKeyAndTheFile) {
+  const std::string config = MeshImplantConfig("missing_stl.toml", "no_such_femur.stl");
+  for (const char* command : {"check ", "simulate -o /tmp/genu_cli_test_missing_stl.h5 "}) {
+    ExpectBadInput(command + config, {"missing_stl.toml", "implant.femur.stl_file",
+                                      "/tmp/no_such_femur.stl", "cannot read"});
+  }
+}
+
+TEST(CliBadInput, CorruptStlNamesTheKeyAndTheFile) {
+  // 84 + 50 n bytes are expected for the n = 2 triangles the header announces; 100 are there.
+  std::string bytes(100, '\0');
+  bytes[80] = 2;
+  const std::string stl = "/tmp/genu_cli_test_corrupt.stl";
+  FILE* f = std::fopen(stl.c_str(), "wb");
+  std::fwrite(bytes.data(), 1, bytes.size(), f);
+  std::fclose(f);
+  const std::string config = MeshImplantConfig("corrupt_stl.toml", "genu_cli_test_corrupt.stl");
+  for (const char* command : {"check ", "simulate -o /tmp/genu_cli_test_corrupt_stl.h5 "}) {
+    ExpectBadInput(command + config,
+                   {"implant.femur.stl_file", stl, "truncated or corrupt binary STL", "184"});
+  }
+}
+
 TEST(CliBadInput, MissingConfigFileIsNamed) {
   ExpectBadInput("check /nonexistent/genu.toml", {"/nonexistent/genu.toml", "cannot read"});
 }

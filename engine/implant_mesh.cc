@@ -1,0 +1,708 @@
+#include "engine/implant_mesh.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "engine/stl.h"
+
+namespace genu {
+namespace {
+
+constexpr double kMm = 1e-3;
+constexpr double kDeg = M_PI / 180.0;
+
+std::string Mm(double v_m, int precision = 3) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << std::fixed << v_m / kMm << " mm";
+  return s.str();
+}
+
+[[noreturn]] void Refuse(const MeshFileKey& file, const std::string& what) {
+  throw ConfigError(file.Describe() + ": " + what);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading and mapping
+
+// A mesh in G: the file's triangles scaled to metres and mapped to genu's axes. A signed
+// permutation with determinant +1 keeps the vertex order's orientation.
+TriangleMesh ReadMesh(const MeshFileKey& file, const MeshImplantParams& p) {
+  TriangleMesh mesh;
+  try {
+    mesh = ReadStl(file.path, p.metres_per_unit);
+  } catch (const StlError& e) {
+    throw ConfigError(file.Describe() + ": " + e.what());
+  }
+  for (Eigen::Vector3d& c : mesh.corners) c = p.A_GFile * c;
+  return mesh;
+}
+
+TriangleMesh Transformed(const TriangleMesh& mesh_G, const ComponentFrame& frame) {
+  TriangleMesh out;
+  out.corners.reserve(mesh_G.corners.size());
+  for (const Eigen::Vector3d& c : mesh_G.corners) {
+    out.corners.push_back(frame.R_GX.transpose() * (c - frame.p_GoXo_G));
+  }
+  return out;
+}
+
+// The unit vector a made orthogonal to the unit vector n.
+Eigen::Vector3d OrthogonalTo(const Eigen::Vector3d& a, const Eigen::Vector3d& n) {
+  return (a - a.dot(n) * n).normalized();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sampling
+
+struct Sample {
+  Eigen::Vector3d p;       // m
+  Eigen::Vector3d normal;  // unit, from the vertex order (orientation as the mesh's)
+  double area;             // m^2
+};
+
+// Stratified samples: k^2 sub-triangle centroids per triangle.
+std::vector<Sample> SubTriangleSamples(const TriangleMesh& mesh, double spacing_m) {
+  std::vector<Sample> out;
+  for (int t = 0; t < mesh.num_triangles(); ++t) {
+    const Eigen::Vector3d a = mesh.corner(t, 0), b = mesh.corner(t, 1), c = mesh.corner(t, 2);
+    const Eigen::Vector3d area_vector = mesh.AreaVector(t);
+    const double area = area_vector.norm();
+    if (!(area > 0.0)) continue;
+    const Eigen::Vector3d n = area_vector / area;
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int k = std::max(1, static_cast<int>(std::ceil(longest / spacing_m)));
+    const Eigen::Vector3d e1 = (b - a) / k, e2 = (c - a) / k;
+    const double share = area / (k * k);
+    for (int i = 0; i < k; ++i) {
+      for (int j = 0; i + j < k; ++j) {
+        out.push_back({a + (i + 1.0 / 3) * e1 + (j + 1.0 / 3) * e2, n, share});
+        if (i + j < k - 1) out.push_back({a + (i + 2.0 / 3) * e1 + (j + 2.0 / 3) * e2, n, share});
+      }
+    }
+  }
+  return out;
+}
+
+// One point per occupied cube of side `spacing`: the sample nearest to the cube's
+// area-weighted mean, carrying the cube's summed area. Cubes in lexicographic order.
+PointCloud BinnedCloud(const std::vector<Sample>& samples, double spacing_m) {
+  struct Cell {
+    Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
+    double area = 0.0;
+    std::vector<int> members;
+  };
+  std::map<std::tuple<long, long, long>, Cell> cells;
+  for (int i = 0; i < static_cast<int>(samples.size()); ++i) {
+    const Eigen::Vector3d& p = samples[i].p;
+    const auto key = std::make_tuple(static_cast<long>(std::floor(p.x() / spacing_m)),
+                                     static_cast<long>(std::floor(p.y() / spacing_m)),
+                                     static_cast<long>(std::floor(p.z() / spacing_m)));
+    Cell& cell = cells[key];
+    cell.weighted += samples[i].area * p;
+    cell.area += samples[i].area;
+    cell.members.push_back(i);
+  }
+  PointCloud cloud;
+  for (const auto& [key, cell] : cells) {
+    const Eigen::Vector3d mean = cell.weighted / cell.area;
+    int best = cell.members.front();
+    for (int i : cell.members) {
+      if ((samples[i].p - mean).squaredNorm() < (samples[best].p - mean).squaredNorm()) best = i;
+    }
+    cloud.Add(samples[best].p.x(), samples[best].p.y(), samples[best].p.z(), cell.area);
+  }
+  return cloud;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Femoral frame
+
+// The sagittal centre of a facet: the point nearest, in least squares, to the lines along the
+// samples' normals projected on the sagittal (x, y) plane. A torus's normals all pass through its
+// sagittal circle's centre, whatever their coronal angle, so this is exact for a toroidal
+// condyle (a circle fit to the points is not: off-crest points lie on smaller circles).
+// The radius is the area-weighted mean distance of the samples from that centre.
+bool FitFacetCenter(const std::vector<Sample>& s, Eigen::Vector2d* center, double* radius) {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  double area = 0.0;
+  for (const Sample& p : s) {
+    const Eigen::Vector2d m = p.normal.head<2>().normalized();
+    const Eigen::Matrix2d P = Eigen::Matrix2d::Identity() - m * m.transpose();
+    A += p.area * P;
+    b += p.area * P * p.p.head<2>();
+    area += p.area;
+  }
+  if (s.size() < 3 || !(std::abs(A.determinant()) > 1e-6 * area * area)) return false;
+  *center = A.inverse() * b;
+  double sum = 0.0;
+  for (const Sample& p : s) sum += p.area * (p.p.head<2>() - *center).norm();
+  *radius = sum / area;
+  return center->allFinite();
+}
+
+// Orients a sample set's normals so that their area-weighted sum points along `towards`.
+void OrientNormals(std::vector<Sample>& samples, const Eigen::Vector3d& towards) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Sample& s : samples) sum += s.area * s.normal;
+  if (sum.dot(towards) >= 0.0) return;
+  for (Sample& s : samples) s.normal = -s.normal;
+}
+
+// The angle of a direction (x, y) from distal (-Y) going posteriorly (-X), as in the PCR.
+double PosteriorAngle(double x, double y) { return std::atan2(-x, -y); }
+
+ComponentFrame FemoralFrame(const MeshImplantParams& p, const std::vector<Sample>& samples_G,
+                            MeshImplant& out) {
+  // Split at the mesh's ML middle, fit each condyle's flexion facet.
+  double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
+  for (const Sample& s : samples_G) {
+    z_lo = std::min(z_lo, s.p.z());
+    z_hi = std::max(z_hi, s.p.z());
+  }
+  const double z_mid = 0.5 * (z_lo + z_hi);
+  Eigen::Vector3d centers[2];
+  double radii[2];
+  for (int side = 0; side < 2; ++side) {  // 0 lateral (+Z), 1 medial
+    std::vector<Sample> facet;
+    double z_sum = 0.0, area = 0.0;
+    for (const Sample& s : samples_G) {
+      if ((s.p.z() > z_mid) != (side == 0)) continue;
+      const double phi = PosteriorAngle(s.normal.x(), s.normal.y());
+      if (phi < p.facet_start_deg * kDeg || phi > p.facet_end_deg * kDeg) continue;
+      if (std::abs(s.normal.z()) > 0.5) continue;
+      facet.push_back(s);
+      z_sum += s.area * s.p.z();
+      area += s.area;
+    }
+    Eigen::Vector2d c;
+    double r = 0.0;
+    const char* name = side == 0 ? "lateral" : "medial";
+    if (!FitFacetCenter(facet, &c, &r) || r < 5 * kMm || r > 100 * kMm) {
+      Refuse(p.femur_file, std::string("the posterior facet of the ") + name + " condyle (" +
+                               std::to_string(facet.size()) +
+                               " samples with normals between implant.femur.facet_start_deg and "
+                               "facet_end_deg) does not fit a circle of radius 5 to 100 mm; check "
+                               "implant.file_axes and the facet angles");
+    }
+    centers[side] = Eigen::Vector3d(c.x(), c.y(), z_sum / area);
+    radii[side] = r;
+  }
+  out.lateral_facet_radius_m = radii[0];
+  out.medial_facet_radius_m = radii[1];
+  ComponentFrame f;
+  const Eigen::Vector3d z = (centers[0] - centers[1]).normalized();
+  const Eigen::Vector3d x = OrthogonalTo(Eigen::Vector3d::UnitX(), z);
+  f.R_GX.col(0) = x;
+  f.R_GX.col(1) = z.cross(x);
+  f.R_GX.col(2) = z;
+  f.p_GoXo_G = 0.5 * (centers[0] + centers[1]);
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fitted surfaces
+
+struct FitCheck {
+  const MeshFileKey* file;
+  std::string what;           // "lateral plateau"
+  std::string tolerance_key;  // "implant.insert.fit_tolerance_mm"
+  std::string max_key;
+  double tolerance_m, max_m;
+};
+
+void CheckFit(const FitCheck& c, const SurfaceFitReport& r, int degree,
+              const std::string& degree_key) {
+  if (r.rms_residual_m > c.tolerance_m) {
+    Refuse(*c.file, "the " + c.what + " fit's RMS residual " + Mm(r.rms_residual_m) + " exceeds " +
+                        c.tolerance_key + " = " + Mm(c.tolerance_m) + " (degree " +
+                        std::to_string(degree) + "; raise " + degree_key + " or the tolerance)");
+  }
+  if (r.max_residual_m > c.max_m) {
+    Refuse(*c.file, "the " + c.what + " fit's largest residual " + Mm(r.max_residual_m) +
+                        " exceeds " + c.max_key + " = " + Mm(c.max_m) + " (degree " +
+                        std::to_string(degree) + "; raise " + degree_key + " or the tolerance)");
+  }
+}
+
+PolynomialSurface MakeSurface(PolynomialSurface::Chart chart, const Eigen::Vector3d& p_BoSo_B,
+                              const std::vector<double>& us, const std::vector<double>& vs,
+                              const std::vector<double>& hs, int degree, const ConvexHull& hull,
+                              const MeshFileKey& file, SurfaceFitReport* report) {
+  PolynomialFit fit;
+  try {
+    fit = FitPolynomialSurface(us, vs, hs, degree);
+  } catch (const std::invalid_argument& e) {
+    Refuse(file, std::string("cannot fit the surface: ") + e.what());
+  }
+  PolynomialSurface s;
+  s.chart = chart;
+  s.p_BoSo_B = p_BoSo_B;
+  s.degree = degree;
+  s.coefficients = fit.coefficients;
+  s.hull = hull;
+  s.UpdateBounds();
+  report->rms_residual_m = fit.rms_residual_m;
+  report->max_residual_m = fit.max_residual_m;
+  return s;
+}
+
+// The hull of distinct (u, v) points (a mesh repeats every vertex in each of its triangles).
+ConvexHull HullOf(const std::vector<double>& u, const std::vector<double>& v,
+                  const MeshFileKey& file) {
+  std::vector<std::pair<double, double>> points;
+  for (size_t i = 0; i < u.size(); ++i) points.emplace_back(u[i], v[i]);
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  std::vector<double> pu, pv;
+  for (const auto& [a, b] : points) {
+    pu.push_back(a);
+    pv.push_back(b);
+  }
+  try {
+    return ConvexHullOf(pu, pv);
+  } catch (const std::invalid_argument& e) {
+    Refuse(file, std::string("the projected outline has no area: ") + e.what());
+  }
+}
+
+// A plateau in I: the fit about its lowest vertex, the hull of its projected vertices.
+PolynomialSurface Plateau(const TriangleMesh& mesh_I, const MeshImplantParams& p,
+                          const MeshFileKey& file, const std::string& side,
+                          SurfaceFitReport* report, Eigen::Vector3d* dwell_I) {
+  Eigen::Vector3d low = mesh_I.corners.front();
+  for (const Eigen::Vector3d& c : mesh_I.corners) {
+    if (c.y() < low.y()) low = c;
+  }
+  // The articulating dish: the triangles within fit_height of the lowest vertex (the flat rims
+  // and the eminence the dish runs into are left out).
+  TriangleMesh dish;
+  const double top = low.y() + p.insert_fit_height_mm * kMm;
+  for (int t = 0; t < mesh_I.num_triangles(); ++t) {
+    if (mesh_I.corner(t, 0).y() > top || mesh_I.corner(t, 1).y() > top ||
+        mesh_I.corner(t, 2).y() > top) {
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) dish.corners.push_back(mesh_I.corner(t, k));
+  }
+  if (dish.num_triangles() < 10) {
+    Refuse(file, "fewer than 10 triangles of the " + side +
+                     " plateau lie within implant.insert.fit_height_mm of its lowest point");
+  }
+  std::vector<double> hu, hv, us, vs, hs;
+  for (const Eigen::Vector3d& c : dish.corners) {
+    hu.push_back(c.x() - low.x());
+    hv.push_back(c.z() - low.z());
+  }
+  const ConvexHull hull = HullOf(hu, hv, file);
+  for (const Sample& s : SubTriangleSamples(dish, 0.5 * kMm)) {
+    us.push_back(s.p.x() - low.x());
+    vs.push_back(s.p.z() - low.z());
+    hs.push_back(s.p.y() - low.y());
+  }
+  for (const Eigen::Vector3d& c : dish.corners) {
+    us.push_back(c.x() - low.x());
+    vs.push_back(c.z() - low.z());
+    hs.push_back(c.y() - low.y());
+  }
+  PolynomialSurface s = MakeSurface(PolynomialSurface::Chart::kCartesian, low, us, vs, hs,
+                                    p.insert_fit_degree, hull, file, report);
+  CheckFit({&file, side + " plateau", "implant.insert.fit_tolerance_mm",
+            "implant.insert.fit_max_residual_mm", p.insert_fit_tolerance_mm * kMm,
+            p.insert_fit_max_residual_mm * kMm},
+           *report, p.insert_fit_degree, "implant.insert.fit_degree");
+  // The dwell point: the fitted surface's lowest point over the hull (0.1 mm grid).
+  double best = std::numeric_limits<double>::infinity();
+  const double step = 0.1 * kMm;
+  for (double u = hull.u_min; u <= hull.u_max; u += step) {
+    for (double v = hull.v_min; v <= hull.v_max; v += step) {
+      if (!hull.Contains(u, v)) continue;
+      const double h = s.Height(u, v);
+      if (h < best) {
+        best = h;
+        *dwell_I = low + Eigen::Vector3d(u, h, v);
+      }
+    }
+  }
+  return s;
+}
+
+// The tray plane from the insert solid's underside: the down-facing triangles (normal within
+// 10 deg of -Y, either orientation) whose centroids lie within 0.5 mm of the lowest one.
+void TrayPlane(const TriangleMesh& base_G, const MeshFileKey& file, Eigen::Vector3d* up,
+               Eigen::Vector3d* point) {
+  struct Face {
+    Eigen::Vector3d area_down, centroid;
+  };
+  std::vector<Face> faces;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < base_G.num_triangles(); ++t) {
+    Eigen::Vector3d a = base_G.AreaVector(t);
+    const double area = a.norm();
+    if (!(area > 0.0) || std::abs(a.y()) < std::cos(10 * kDeg) * area) continue;
+    if (a.y() > 0.0) a = -a;
+    const Eigen::Vector3d c = (base_G.corner(t, 0) + base_G.corner(t, 1) + base_G.corner(t, 2)) / 3;
+    faces.push_back({a, c});
+    lowest = std::min(lowest, c.y());
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const Face& f : faces) {
+    if (f.centroid.y() > lowest + 0.5 * kMm) continue;
+    sum += f.area_down;
+    weighted += f.area_down.norm() * f.centroid;
+    area += f.area_down.norm();
+  }
+  if (!(area > 0.0)) {
+    Refuse(file, "has no downward-facing triangles (within 10 deg of -Y) to define the tray plane");
+  }
+  *up = -sum.normalized();
+  *point = weighted / area;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Patella
+
+ComponentFrame PatellarFrame(const TriangleMesh& mesh_G, const MeshFileKey& file) {
+  // Rim: the edges used by one triangle only.
+  std::map<std::pair<std::tuple<double, double, double>, std::tuple<double, double, double>>, int>
+      edges;
+  auto key = [](const Eigen::Vector3d& v) { return std::make_tuple(v.x(), v.y(), v.z()); };
+  for (int t = 0; t < mesh_G.num_triangles(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      auto a = key(mesh_G.corner(t, k)), b = key(mesh_G.corner(t, (k + 1) % 3));
+      if (b < a) std::swap(a, b);
+      ++edges[{a, b}];
+    }
+  }
+  Eigen::Vector3d rim = Eigen::Vector3d::Zero();
+  double rim_length = 0.0;
+  for (const auto& [e, count] : edges) {
+    if (count != 1) continue;
+    const Eigen::Vector3d a(std::get<0>(e.first), std::get<1>(e.first), std::get<2>(e.first));
+    const Eigen::Vector3d b(std::get<0>(e.second), std::get<1>(e.second), std::get<2>(e.second));
+    const double len = (b - a).norm();
+    rim += 0.5 * len * (a + b);
+    rim_length += len;
+  }
+  if (!(rim_length > 0.0)) {
+    Refuse(file,
+           "the patellar button mesh is closed; give its articulating surface (an open mesh whose "
+           "rim lies on the resection plane)");
+  }
+  rim /= rim_length;
+  Eigen::Vector3d area_vector = Eigen::Vector3d::Zero(), centroid = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (int t = 0; t < mesh_G.num_triangles(); ++t) {
+    area_vector += mesh_G.AreaVector(t);
+    centroid +=
+        mesh_G.Area(t) * (mesh_G.corner(t, 0) + mesh_G.corner(t, 1) + mesh_G.corner(t, 2)) / 3.0;
+    area += mesh_G.Area(t);
+  }
+  centroid /= area;
+  Eigen::Vector3d x = area_vector.normalized();
+  if ((rim - centroid).dot(x) < 0.0) x = -x;  // X points from the dome to the resection plane
+  ComponentFrame f;
+  const Eigen::Vector3d y = OrthogonalTo(Eigen::Vector3d::UnitY(), x);
+  f.R_GX.col(0) = x;
+  f.R_GX.col(1) = y;
+  f.R_GX.col(2) = x.cross(y);
+  f.p_GoXo_G = rim;
+  return f;
+}
+
+// Keeps, of the chart samples (u = angle, v = z, h = r), those that face the patella: within
+// 0.5 mm of the largest radius of their 1 deg x 1 mm chart cell (the notch walls and any
+// surface behind the articulating one are dropped).
+void KeepOutermost(std::vector<double>& u, std::vector<double>& v, std::vector<double>& h) {
+  std::map<std::pair<long, long>, double> outer;
+  auto cell = [&](size_t i) {
+    return std::make_pair(static_cast<long>(std::floor(u[i] / kDeg)),
+                          static_cast<long>(std::floor(v[i] / kMm)));
+  };
+  for (size_t i = 0; i < u.size(); ++i) {
+    auto [it, inserted] = outer.emplace(cell(i), h[i]);
+    if (!inserted) it->second = std::max(it->second, h[i]);
+  }
+  size_t n = 0;
+  for (size_t i = 0; i < u.size(); ++i) {
+    if (h[i] < outer.at(cell(i)) - 0.5 * kMm) continue;
+    u[n] = u[i];
+    v[n] = v[i];
+    h[n] = h[i];
+    ++n;
+  }
+  u.resize(n);
+  v.resize(n);
+  h.resize(n);
+}
+
+MeshFileKey FileKey(const Config& c, const std::string& key, bool required) {
+  MeshFileKey f;
+  f.key = key;
+  f.value = c.String(key);
+  f.source = c.entries().at(key).source;
+  if (f.value.empty()) {
+    if (required) {
+      throw ConfigError(f.source + ": " + key +
+                        " = \"\": must name an STL file (implant.type = \"mesh\")");
+    }
+    return f;
+  }
+  std::filesystem::path path(f.value);
+  const bool from_file = f.source != "--set" && f.source.rfind("data/", 0) != 0;
+  if (path.is_relative() && from_file) {
+    path = std::filesystem::path(f.source).parent_path() / path;
+  }
+  f.path = path.lexically_normal().string();
+  return f;
+}
+
+}  // namespace
+
+std::string MeshFileKey::Describe() const {
+  std::string s = source + ": " + key + " = \"" + value + "\"";
+  if (path != value) s += " (" + path + ")";
+  return s;
+}
+
+Eigen::Matrix3d ParseFileAxes(const std::string& text) {
+  std::istringstream in(text);
+  std::string word;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  int row = 0;
+  const std::string rule =
+      "expected three signed file axes for genu's X, Y, Z, e.g. \"+x +y +z\" or \"-x +y -z\", "
+      "forming a right-handed frame";
+  while (in >> word) {
+    if (row == 3 || word.size() != 2 || (word[0] != '+' && word[0] != '-') || word[1] < 'x' ||
+        word[1] > 'z') {
+      throw std::invalid_argument(rule);
+    }
+    A(row++, word[1] - 'x') = word[0] == '+' ? 1.0 : -1.0;
+  }
+  if (row != 3 || std::abs(A.determinant() - 1.0) > 1e-12) throw std::invalid_argument(rule);
+  return A;
+}
+
+MeshImplantParams MeshImplantParamsFromConfig(const Config& c) {
+  const std::string type = c.String("implant.type");
+  if (type != "mesh") {
+    throw ConfigError("implant.type = \"" + type + "\": the mesh builder needs \"mesh\"");
+  }
+  MeshImplantParams p;
+  p.family = c.String("implant.family");
+  if (p.family != "pcr") {
+    throw ConfigError(c.entries().at("implant.family").source + ": implant.family = \"" + p.family +
+                      "\": only \"pcr\" (ACL resected, PCL retained) is implemented");
+  }
+  const auto fail = [&c](const std::string& key, const std::string& rule) {
+    throw ConfigError(c.entries().at(key).source + ": " + key + " = " + c.Text(key) + ": " + rule);
+  };
+  try {
+    p.metres_per_unit = MetresPerUnit(c.String("implant.stl_unit"));
+  } catch (const std::invalid_argument& e) {
+    fail("implant.stl_unit", e.what());
+  }
+  try {
+    p.A_GFile = ParseFileAxes(c.String("implant.file_axes"));
+  } catch (const std::invalid_argument& e) {
+    fail("implant.file_axes", e.what());
+  }
+  auto integer = [&](const std::string& key, int lo, int hi) {
+    const double v = c.Number(key, lo, hi);
+    if (v != std::floor(v)) fail(key, "must be an integer");
+    return static_cast<int>(v);
+  };
+  p.femur_file = FileKey(c, "implant.femur.stl_file", true);
+  p.femur_spacing_mm = c.Number("implant.femur.point_spacing_mm", 0.1, 5.0);
+  p.arc_start_deg = c.Number("implant.femur.arc_start_deg", -90.0, 0.0);
+  p.arc_end_deg = c.Number("implant.femur.arc_end_deg", 90.0, 180.0);
+  p.facet_start_deg = c.Number("implant.femur.facet_start_deg", 0.0, 90.0);
+  p.facet_end_deg = c.Number("implant.femur.facet_end_deg", p.facet_start_deg + 10.0, 150.0);
+  p.lateral_file = FileKey(c, "implant.insert.lateral_stl_file", true);
+  p.medial_file = FileKey(c, "implant.insert.medial_stl_file", true);
+  p.base_file = FileKey(c, "implant.insert.base_stl_file", false);
+  p.insert_fit_height_mm = c.Number("implant.insert.fit_height_mm", 0.2, 20.0);
+  p.insert_fit_degree = integer("implant.insert.fit_degree", 2, 10);
+  p.insert_fit_tolerance_mm = c.Number("implant.insert.fit_tolerance_mm", 1e-4, 1.0);
+  p.insert_fit_max_residual_mm = c.Number("implant.insert.fit_max_residual_mm", 1e-4, 5.0);
+  p.trochlea_axis_ap_mm = c.Number("implant.trochlea.axis_ap_mm", -40.0, 60.0);
+  p.trochlea_axis_si_mm = c.Number("implant.trochlea.axis_si_mm", -40.0, 60.0);
+  p.trochlea_angle_start_deg = c.Number("implant.trochlea.angle_start_deg", -175.0, 0.0);
+  p.trochlea_angle_end_deg = c.Number("implant.trochlea.angle_end_deg", 0.0, 175.0);
+  p.trochlea_half_width_mm = c.Number("implant.trochlea.half_width_mm", 2.0, 50.0);
+  p.trochlea_max_slope_deg = c.Number("implant.trochlea.max_slope_deg", 5.0, 85.0);
+  p.trochlea_fit_degree = integer("implant.trochlea.fit_degree", 2, 12);
+  p.trochlea_fit_tolerance_mm = c.Number("implant.trochlea.fit_tolerance_mm", 1e-4, 1.0);
+  p.trochlea_fit_max_residual_mm = c.Number("implant.trochlea.fit_max_residual_mm", 1e-4, 5.0);
+  p.patella_file = FileKey(c, "implant.patella.stl_file", true);
+  p.patella_spacing_mm = c.Number("implant.patella.point_spacing_mm", 0.1, 5.0);
+  p.patella_reference_si_mm = c.Number("implant.patella.reference_si_mm", -20.0, 80.0);
+  return p;
+}
+
+MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
+  MeshImplant out;
+  PcrImplantGeometry& g = out.geometry;
+
+  // Femoral component: frame from the flexion facets, then clouds and the trochlea in F.
+  const TriangleMesh femur_G = ReadMesh(p.femur_file, p);
+  out.femur_mesh_area_m2 = femur_G.TotalArea();
+  const double spacing = p.femur_spacing_mm * kMm;
+  std::vector<Sample> fine_G = SubTriangleSamples(femur_G, 0.5 * spacing);
+  OrientNormals(fine_G, -Eigen::Vector3d::UnitY());  // outward: the surface faces distally
+  out.femur = FemoralFrame(p, fine_G, out);
+  const Eigen::Matrix3d R_FG = out.femur.R_GX.transpose();
+  std::vector<Sample> condyles[2];  // lateral, medial; in F
+  std::vector<double> tu, tv, th;   // trochlea chart samples
+  const Eigen::Vector3d axis_F(p.trochlea_axis_ap_mm * kMm, p.trochlea_axis_si_mm * kMm, 0.0);
+  PolynomialSurface chart;
+  chart.chart = PolynomialSurface::Chart::kCylindrical;
+  for (const Sample& s : fine_G) {
+    const Sample f{R_FG * (s.p - out.femur.p_GoXo_G), R_FG * s.normal, s.area};
+    const double phi = PosteriorAngle(f.p.x(), f.p.y());
+    if (phi >= p.arc_start_deg * kDeg && phi <= p.arc_end_deg * kDeg) {
+      condyles[f.p.z() > 0.0 ? 0 : 1].push_back(f);
+    }
+    const Eigen::Vector3d uvh = chart.Chart_S(f.p - axis_F);
+    if (uvh.x() < p.trochlea_angle_start_deg * kDeg || uvh.x() > p.trochlea_angle_end_deg * kDeg ||
+        std::abs(uvh.y()) > p.trochlea_half_width_mm * kMm) {
+      continue;
+    }
+    const Eigen::Vector3d e_r(std::cos(uvh.x()), std::sin(uvh.x()), 0.0);
+    if (f.normal.dot(e_r) < std::cos(p.trochlea_max_slope_deg * kDeg)) continue;
+    tu.push_back(uvh.x());
+    tv.push_back(uvh.y());
+    th.push_back(uvh.z());
+  }
+  KeepOutermost(tu, tv, th);
+  for (int side = 0; side < 2; ++side) {
+    if (condyles[side].empty()) {
+      Refuse(p.femur_file, std::string("no ") + (side == 0 ? "lateral" : "medial") +
+                               " condyle samples between implant.femur.arc_start_deg and "
+                               "arc_end_deg");
+    }
+  }
+  // Binned at the cloud spacing, then the usual block structure.
+  const std::vector<Sample>* sides[2] = {&condyles[0], &condyles[1]};
+  PointCloud* clouds[2] = {&g.femur_lateral, &g.femur_medial};
+  Eigen::Vector3d* lows[2] = {&g.lateral_low_point_F, &g.medial_low_point_F};
+  for (int side = 0; side < 2; ++side) {
+    *clouds[side] = BinnedCloud(*sides[side], spacing);
+    clouds[side]->SortIntoBlocks();
+    const PointCloud& c = *clouds[side];
+    int low = 0;
+    for (int i = 0; i < c.size(); ++i) {
+      if (c.y[i] < c.y[low]) low = i;
+    }
+    *lows[side] = Eigen::Vector3d(c.x[low], c.y[low], c.z[low]);
+  }
+  g.femur_condyle_area_m2 = 0.5 * (g.femur_lateral.TotalArea_m2() + g.femur_medial.TotalArea_m2());
+  if (tu.size() < 100) {
+    Refuse(p.femur_file, "only " + std::to_string(tu.size()) +
+                             " samples of the trochlear groove inside implant.trochlea's angle "
+                             "and width ranges; check implant.trochlea.axis_ap_mm / axis_si_mm");
+  }
+  const ConvexHull trochlea_hull = HullOf(tu, tv, p.femur_file);
+  g.trochlea = MakeSurface(PolynomialSurface::Chart::kCylindrical, axis_F, tu, tv, th,
+                           p.trochlea_fit_degree, trochlea_hull, p.femur_file, &g.trochlea_fit);
+  CheckFit({&p.femur_file, "trochlea", "implant.trochlea.fit_tolerance_mm",
+            "implant.trochlea.fit_max_residual_mm", p.trochlea_fit_tolerance_mm * kMm,
+            p.trochlea_fit_max_residual_mm * kMm},
+           g.trochlea_fit, p.trochlea_fit_degree, "implant.trochlea.fit_degree");
+
+  // Insert: the tray plane and the plateaus' lowest vertices give I; then the fits in I.
+  const TriangleMesh lateral_G = ReadMesh(p.lateral_file, p);
+  const TriangleMesh medial_G = ReadMesh(p.medial_file, p);
+  auto lowest = [](const TriangleMesh& m) {
+    Eigen::Vector3d low = m.corners.front();
+    for (const Eigen::Vector3d& c : m.corners) {
+      if (c.y() < low.y()) low = c;
+    }
+    return low;
+  };
+  const Eigen::Vector3d mid = 0.5 * (lowest(lateral_G) + lowest(medial_G));
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY(), on_plane = Eigen::Vector3d::Zero();
+  if (!p.base_file.empty()) TrayPlane(ReadMesh(p.base_file, p), p.base_file, &up, &on_plane);
+  out.insert.R_GX.col(1) = up;
+  out.insert.R_GX.col(0) = OrthogonalTo(Eigen::Vector3d::UnitX(), up);
+  out.insert.R_GX.col(2) = out.insert.R_GX.col(0).cross(up);
+  out.insert.p_GoXo_G = mid - (mid - on_plane).dot(up) * up;
+  const TriangleMesh lateral_I = Transformed(lateral_G, out.insert);
+  const TriangleMesh medial_I = Transformed(medial_G, out.insert);
+  if (lowest(lateral_I).z() <= lowest(medial_I).z()) {
+    Refuse(p.lateral_file, "the lateral plateau lies medial of " + p.medial_file.key +
+                               " (genu's Z is lateral); check implant.file_axes");
+  }
+  g.plateau_lateral = Plateau(lateral_I, p, p.lateral_file, "lateral", &g.plateau_lateral_fit,
+                              &g.lateral_dwell_point_I);
+  g.plateau_medial =
+      Plateau(medial_I, p, p.medial_file, "medial", &g.plateau_medial_fit, &g.medial_dwell_point_I);
+  g.insert_thickness_m = 0.5 * (g.lateral_dwell_point_I.y() + g.medial_dwell_point_I.y());
+  if (!(g.insert_thickness_m > 0.5 * kMm)) {
+    Refuse(p.base_file.empty() ? p.lateral_file : p.base_file,
+           "the plateaus' dwell points lie " + Mm(g.insert_thickness_m) +
+               " above the tray plane; they must lie above it (check the base mesh or "
+               "implant.file_axes)");
+  }
+
+  // Patellar button.
+  const TriangleMesh button_G = ReadMesh(p.patella_file, p);
+  out.patella_mesh_area_m2 = button_G.TotalArea();
+  out.patella = PatellarFrame(button_G, p.patella_file);
+  const TriangleMesh button_P = Transformed(button_G, out.patella);
+  g.patella_dome = BinnedCloud(SubTriangleSamples(button_P, 0.5 * p.patella_spacing_mm * kMm),
+                               p.patella_spacing_mm * kMm);
+  g.patella_dome.SortIntoBlocks();
+  g.patella_dome_area_m2 = g.patella_dome.TotalArea_m2();
+  double apex = 0.0;
+  for (int i = 0; i < g.patella_dome.size(); ++i) apex = std::min(apex, g.patella_dome.x[i]);
+  g.patella_thickness_m = -apex;
+  if (!(g.patella_thickness_m > 0.5 * kMm)) {
+    Refuse(p.patella_file, "the dome rises only " + Mm(g.patella_thickness_m) +
+                               " above its rim; expected a button");
+  }
+  g.patella_reference_si_m = p.patella_reference_si_mm * kMm;
+  return out;
+}
+
+std::string DescribeMeshImplant(const MeshImplant& m) {
+  const PcrImplantGeometry& g = m.geometry;
+  std::ostringstream s;
+  auto fit = [&](const char* name, const SurfaceFitReport& r, int degree) {
+    s << "  " << name << " fit (degree " << degree << "): RMS " << Mm(r.rms_residual_m, 4)
+      << ", max " << Mm(r.max_residual_m, 4) << "\n";
+  };
+  auto vec = [](const Eigen::Vector3d& v) {
+    std::ostringstream o;
+    o.precision(2);
+    o << std::fixed << "(" << v.x() / kMm << ", " << v.y() / kMm << ", " << v.z() / kMm << ") mm";
+    return o.str();
+  };
+  fit("lateral plateau", g.plateau_lateral_fit, g.plateau_lateral.degree);
+  fit("medial plateau", g.plateau_medial_fit, g.plateau_medial.degree);
+  fit("trochlea", g.trochlea_fit, g.trochlea.degree);
+  s << "  femoral frame origin " << vec(m.femur.p_GoXo_G)
+    << " in the file (genu axes); facet radii " << Mm(m.lateral_facet_radius_m, 2) << " lateral, "
+    << Mm(m.medial_facet_radius_m, 2) << " medial\n";
+  s << "  condyle clouds " << g.femur_lateral.size() << " + " << g.femur_medial.size()
+    << " points; low points " << vec(g.lateral_low_point_F) << ", " << vec(g.medial_low_point_F)
+    << " in F\n";
+  s << "  insert frame origin " << vec(m.insert.p_GoXo_G) << "; dwell points "
+    << vec(g.lateral_dwell_point_I) << ", " << vec(g.medial_dwell_point_I) << " in I; thickness "
+    << Mm(g.insert_thickness_m, 2) << "\n";
+  s << "  patella frame origin " << vec(m.patella.p_GoXo_G) << "; dome " << g.patella_dome.size()
+    << " points, thickness " << Mm(g.patella_thickness_m, 2) << "\n";
+  return s.str();
+}
+
+}  // namespace genu
