@@ -22,3 +22,6 @@ genu_test(engine_tests
 
 # The whole default deep knee bend, several times (physiology and convergence).
 genu_test(simulate_tests SOURCES simulate_test.cc LIBS genu_engine LABELS physics)
+
+# A short measured-motion run on the shared Grand Challenge data (skips without them).
+genu_test(measured_simulate_tests SOURCES measured_simulate_test.cc LIBS genu_engine LABELS physics)
