@@ -80,7 +80,7 @@ def main():
                     for k in ("total", "medial", "lateral")) + "\n")
         for term, ext in (("pngcairo size 900,600", "png"), ("svg size 900,600", "svg")):
             script = f"""
-set terminal {term}
+set terminal {term} noenhanced
 set output '{os.path.join(a.plot, a.name + "_tf_forces." + ext)}'
 set title "{a.name}: tibiofemoral force, predicted (lines) and measured (points)"
 set xlabel "trial time (s)"
