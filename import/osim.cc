@@ -495,8 +495,11 @@ const char* MuscleGroupOf(const std::string& base) {
 
 class Importer {
  public:
-  Importer(const std::string& path, const OsimImportOptions& options)
-      : doc_(path), skeleton_(doc_), options_(options) {}
+  // component[b]: genu's frame of body b in its OpenSim joint frame (identity: the joint frame
+  // itself; the mesh implant's derived component frames otherwise).
+  Importer(const std::string& path, const OsimImportOptions& options,
+           const std::array<Pose, kNumBodies>& component)
+      : doc_(path), skeleton_(doc_), options_(options), component_(component) {}
 
   OsimImport Run() {
     out_.source_path = doc_.path();
@@ -580,12 +583,13 @@ class Importer {
     auto on = [](const JointData& j, const std::string& body) {
       return j.parent_body == body ? j.parent_frame : j.child_frame;
     };
-    X_frame_[kFemur] = skeleton_.FramePose(on(knee, femur_));
-    X_frame_[kTibia] = skeleton_.FramePose(on(knee, tibia_));
-    X_frame_[kPatella] = skeleton_.FramePose(on(pf, patella_));
-    X_frame_[kFoot] = skeleton_.FramePose(on(ankle, talus_));
-    X_frame_[kPelvis] = skeleton_.FramePose(on(*hip, pelvis_));
-    X_frame_[kInsert] = X_frame_[kTibia];
+    X_joint_[kFemur] = skeleton_.FramePose(on(knee, femur_));
+    X_joint_[kTibia] = skeleton_.FramePose(on(knee, tibia_));
+    X_joint_[kPatella] = skeleton_.FramePose(on(pf, patella_));
+    X_joint_[kFoot] = skeleton_.FramePose(on(ankle, talus_));
+    X_joint_[kPelvis] = skeleton_.FramePose(on(*hip, pelvis_));
+    X_joint_[kInsert] = X_joint_[kTibia];
+    for (int b = 0; b < kNumBodies; ++b) X_frame_[b] = X_joint_[b] * component_[b];
     hip_in_femur_ = (X_frame_[kFemur].Inverse() * skeleton_.FramePose(on(*hip, femur_))).p;
     ankle_in_tibia_ = (X_frame_[kTibia].Inverse() * skeleton_.FramePose(on(ankle, tibia_))).p;
     // Genu bodies of the OpenSim bodies: the leg's own, and the head-arms-trunk.
@@ -1003,7 +1007,8 @@ class Importer {
                     "\" not found next to the model or in its Geometry folder");
         continue;
       }
-      const Pose X_genu_file = X_frame_[gb->second].Inverse() * skeleton_.FramePose(frame);
+      // Meshes stay in the joint frames: the mesh implant derives its component frames from them.
+      const Pose X_genu_file = X_joint_[gb->second].Inverse() * skeleton_.FramePose(frame);
       auto load = [&](const fs::path& p) {
         TriangleMesh mesh = ReadStl(p.string());
         for (Eigen::Vector3d& c : mesh.corners) c = X_genu_file * c;
@@ -1240,6 +1245,8 @@ class Importer {
   std::vector<std::string> foot_parts_, hat_, joints_seen_;
   std::map<std::string, int> genu_body_;
   std::map<std::string, std::string> wrap_body_;
+  std::array<Pose, kNumBodies> component_;
+  std::array<Pose, kNumBodies> X_joint_;  // the OpenSim joint frames in ground, default pose
   std::array<Pose, kNumBodies> X_frame_;  // genu body frames in ground at the default pose
   std::array<Composite, kNumBodies> segments_;
   Eigen::Vector3d hip_in_femur_, ankle_in_tibia_, foot_ground_;
@@ -1258,7 +1265,7 @@ OsimImport ImportOsim(const std::string& osim_path, const OsimImportOptions& opt
     throw OsimError(osim_path + ": side \"" + options.side +
                     "\": only the right knee (\"r\") is imported so far");
   }
-  return Importer(osim_path, options).Run();
+  return Importer(osim_path, options, std::array<Pose, kNumBodies>{}).Run();
 }
 
 void WriteOsimImport(const OsimImport& imported, const std::string& out_dir) {
