@@ -1,6 +1,7 @@
 #include "import/osim.h"
 
 #include <tinyxml2.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 
@@ -16,6 +17,9 @@
 #include <optional>
 #include <set>
 #include <sstream>
+
+#include "engine/config.h"
+#include "engine/implant_mesh.h"
 
 namespace genu {
 namespace {
@@ -493,13 +497,21 @@ const char* MuscleGroupOf(const std::string& base) {
   return it == groups.end() ? nullptr : it->second;
 }
 
+// What the mesh implant makes of the meshes: genu's body frames in the OpenSim joint frames
+// (identity: the joint frames themselves), the tray's placement angles in the tibia, and the
+// trochlea's fit degree (0: the template's).
+struct ImplantFit {
+  std::array<Pose, kNumBodies> component{};
+  double slope_deg = 0.0, varus_deg = 0.0, rotation_deg = 0.0;
+  int trochlea_fit_degree = 0;
+};
+
 class Importer {
  public:
   // component[b]: genu's frame of body b in its OpenSim joint frame (identity: the joint frame
   // itself; the mesh implant's derived component frames otherwise).
-  Importer(const std::string& path, const OsimImportOptions& options,
-           const std::array<Pose, kNumBodies>& component)
-      : doc_(path), skeleton_(doc_), options_(options), component_(component) {}
+  Importer(const std::string& path, const OsimImportOptions& options, const ImplantFit& fit)
+      : doc_(path), skeleton_(doc_), options_(options), fit_(fit), component_(fit.component) {}
 
   OsimImport Run() {
     out_.source_path = doc_.path();
@@ -589,7 +601,14 @@ class Importer {
     X_joint_[kFoot] = skeleton_.FramePose(on(ankle, talus_));
     X_joint_[kPelvis] = skeleton_.FramePose(on(*hip, pelvis_));
     X_joint_[kInsert] = X_joint_[kTibia];
-    for (int b = 0; b < kNumBodies; ++b) X_frame_[b] = X_joint_[b] * component_[b];
+    for (int b = 0; b < kNumBodies; ++b) {
+      X_frame_[b] = X_joint_[b] * component_[b];
+      out_.R_JointGenu[b] = component_[b].R;
+      out_.p_JointoGenuo_Joint[b] = component_[b].p;
+    }
+    out_.tibial_slope_deg = fit_.slope_deg;
+    out_.tibial_varus_deg = fit_.varus_deg;
+    out_.tibial_rotation_deg = fit_.rotation_deg;
     hip_in_femur_ = (X_frame_[kFemur].Inverse() * skeleton_.FramePose(on(*hip, femur_))).p;
     ankle_in_tibia_ = (X_frame_[kTibia].Inverse() * skeleton_.FramePose(on(ankle, tibia_))).p;
     // Genu bodies of the OpenSim bodies: the leg's own, and the head-arms-trunk.
@@ -1194,6 +1213,10 @@ class Importer {
        << "\nmedial_stl_file = " << Quote(insert_medial())
        << "  # split at z = " << Num(insert_split_mm_) << " mm in the tibia frame\n";
     im << "base_stl_file = " << Quote(insert_base_) << "\n";
+    if (fit_.trochlea_fit_degree > 0) {
+      im << "\n# The template's degree leaves a residual above its tolerance on this component.\n"
+         << "[implant.trochlea]\nfit_degree = " << fit_.trochlea_fit_degree << "\n";
+    }
     im << "\n[implant.patella]\nstl_file = " << Quote(patella_mesh_) << "\n";
     if (material_e_mpa_ > 0.0) {
       im << "\n# Smith2018ContactMesh material (its " << Num(material_thickness_mm_)
@@ -1201,6 +1224,13 @@ class Importer {
       im << "[implant.material]\nyoungs_modulus_mpa = " << Num(material_e_mpa_)
          << "\npoisson_ratio = " << Num(material_nu_) << "\n";
     }
+    im << "\n# The tray's orientation in the tibia (the OpenSim knee frame) as genu's placement:\n"
+       << "# R_TI = R_y(rotation) R_x(-varus) R_z(slope). The femoral and patellar meshes carry "
+          "theirs.\n"
+       << "[implant.placement]\ntibial_slope_deg = " << Num(fit_.slope_deg)
+       << "\ntibial_varus_deg = " << Num(fit_.varus_deg)
+       << "\ntibial_rotation_deg = " << Num(fit_.rotation_deg)
+       << "\nfemoral_rotation_deg = 0.0\npatellar_height_mm = 0.0\n";
     out_.implant_toml = im.str();
 
     std::ostringstream run;
@@ -1245,6 +1275,7 @@ class Importer {
   std::vector<std::string> foot_parts_, hat_, joints_seen_;
   std::map<std::string, int> genu_body_;
   std::map<std::string, std::string> wrap_body_;
+  ImplantFit fit_;
   std::array<Pose, kNumBodies> component_;
   std::array<Pose, kNumBodies> X_joint_;  // the OpenSim joint frames in ground, default pose
   std::array<Pose, kNumBodies> X_frame_;  // genu body frames in ground at the default pose
@@ -1265,7 +1296,74 @@ OsimImport ImportOsim(const std::string& osim_path, const OsimImportOptions& opt
     throw OsimError(osim_path + ": side \"" + options.side +
                     "\": only the right knee (\"r\") is imported so far");
   }
-  return Importer(osim_path, options, std::array<Pose, kNumBodies>{}).Run();
+  ImplantFit fit;
+  OsimImport joint_frames = Importer(osim_path, options, fit).Run();
+  bool complete = false;
+  for (const auto& [name, mesh] : joint_frames.meshes) complete |= name == "patellar_button.stl";
+  if (!complete || joint_frames.meshes.size() < 4) return joint_frames;
+
+  // The mesh implant derives its component frames from the meshes (docs/implant_mesh.md); genu's
+  // femur and patella are those frames, the tibia keeps the OpenSim knee frame's axes with the
+  // tray's origin, and the tray's orientation becomes the placement angles. The subject is then
+  // imported again in these frames. The trochlea's fit degree is raised to the template's
+  // maximum when the default does not fit.
+  static int scratch_count = 0;
+  const fs::path scratch =
+      fs::temp_directory_path() /
+      ("genu_import_osim_" + std::to_string(getpid()) + "_" + std::to_string(scratch_count++));
+  MeshImplant implant;
+  std::string failure;
+  for (const int degree : {0, 12}) {
+    try {
+      fit.trochlea_fit_degree = degree;
+      const OsimImport attempt =
+          degree == 0 ? joint_frames : Importer(osim_path, options, fit).Run();
+      WriteOsimImport(attempt, scratch.string());
+      Config c = Config::Defaults();
+      c.MergeFile((scratch / "implant.toml").string());
+      implant = BuildMeshImplant(MeshImplantParamsFromConfig(c));
+      failure.clear();
+      break;
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+  }
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
+  if (!failure.empty()) {
+    const std::string line = "implant: the mesh implant cannot be built from the meshes (" +
+                             failure + "); the subject keeps the OpenSim joint frames";
+    joint_frames.unsupported.push_back(line);
+    joint_frames.report += "  " + line + "\n";
+    return joint_frames;
+  }
+  auto pose = [](const ComponentFrame& f) { return Pose{f.R_GX, f.p_GoXo_G}; };
+  fit.component[kFemur] = pose(implant.femur);
+  fit.component[kPatella] = pose(implant.patella);
+  fit.component[kTibia] = Pose{Eigen::Matrix3d::Identity(), implant.insert.p_GoXo_G};
+  fit.component[kInsert] = pose(implant.insert);
+  const Eigen::Vector3d tray = GroodSuntayAngles(implant.insert.R_GX);  // (slope, -varus, rotation)
+  auto deg = [](double rad) { return std::abs(rad) < 1e-12 ? 0.0 : rad * kRadToDeg; };
+  fit.slope_deg = deg(tray[0]);
+  fit.varus_deg = -deg(tray[1]);
+  fit.rotation_deg = deg(tray[2]);
+  const std::array<Pose, kNumBodies>& component = fit.component;
+  OsimImport out = Importer(osim_path, options, fit).Run();
+  std::ostringstream r;
+  r << "genu frames in the OpenSim joint frames (femur, patella: the mesh implant's component "
+       "frames; tibia: the knee frame's axes at the tray's origin):\n";
+  const std::pair<const char*, int> bodies[] = {
+      {"femur", kFemur}, {"tibia", kTibia}, {"patella", kPatella}};
+  for (const auto& [name, b] : bodies) {
+    const double angle = Eigen::AngleAxisd(component[b].R).angle() * kRadToDeg;
+    r << "  " << name << ": origin " << Vec(component[b].p, 1e3) << " mm, rotated " << Num(angle)
+      << " deg\n";
+  }
+  r << "tray placement: slope " << Num(fit.slope_deg) << " deg, varus " << Num(fit.varus_deg)
+    << " deg, rotation " << Num(fit.rotation_deg) << " deg\n";
+  r << DescribeMeshImplant(implant);
+  out.report += r.str();
+  return out;
 }
 
 void WriteOsimImport(const OsimImport& imported, const std::string& out_dir) {

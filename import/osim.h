@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -59,6 +60,13 @@ struct OsimImport {
   // STL files for OUT_DIR/meshes/<name>, each in its genu body frame (m).
   std::vector<std::pair<std::string, TriangleMesh>> meshes;
   Eigen::Matrix<double, kNq, 1> q_default = Eigen::Matrix<double, kNq, 1>::Zero();
+  // genu's body frames in the OpenSim joint frames above (identity when the mesh implant
+  // cannot be built; otherwise its femoral and patellar component frames, and the tray's
+  // origin for the tibia): p_Joint = R_JointGenu p_Genu + p_JointoGenuo_Joint.
+  std::array<Eigen::Matrix3d, kNumBodies> R_JointGenu;
+  std::array<Eigen::Vector3d, kNumBodies> p_JointoGenuo_Joint;
+  // The tray's orientation in the tibia as genu's placement angles, deg.
+  double tibial_slope_deg = 0.0, tibial_varus_deg = 0.0, tibial_rotation_deg = 0.0;
   std::vector<OsimBundle> ligaments;
   std::vector<std::string> unsupported;  // one line per element genu does not represent
 };

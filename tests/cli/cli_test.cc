@@ -351,9 +351,12 @@ TEST(CliImportOsim, WritesSubjectImplantRunFileAndListsWhatItDoesNotRepresent) {
     std::ifstream in(dir + f);
     EXPECT_TRUE(in.good()) << dir << f;
   }
-  // The subject alone, over the default implant and activity, is a valid configuration.
-  const CommandResult check = Genu("check " + dir + "/subject.toml");
-  EXPECT_EQ(check.exit_code, 0) << check.output;
+  // The subject alone over the default implant, and the run file with the imported mesh
+  // implant, are valid configurations.
+  for (const char* f : {"/subject.toml", "/run.toml"}) {
+    const CommandResult check = Genu("check " + dir + f);
+    EXPECT_EQ(check.exit_code, 0) << f << ": " << check.output;
+  }
 }
 
 TEST(CliImportOsim, MissingOrMalformedModelIsBadInput) {

@@ -4,7 +4,9 @@
 #include "import/osim.h"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <cstdio>
@@ -58,8 +60,16 @@ std::map<std::string, ReferenceBundle> ReferenceLengths(const std::string& osim)
   return out;
 }
 
-// The DM import, written out and built into genu's Model (over the default implant and
-// activity: the lengths at a given pose do not depend on them).
+// R_TF = R_y(q2) R_x(q1) R_z(q0) of the knee coordinates (docs/frames.md).
+Eigen::Matrix3d GroodSuntayRotation(const Eigen::Matrix<double, kNq, 1>& q) {
+  return (Eigen::AngleAxisd(q[kKneeRotation], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(q[kKneeAdduction], Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(q[kKneeFlexion], Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+
+// The DM import, written out and built into genu's Model from its run file (subject and mesh
+// implant over the default activity).
 struct DmFixture {
   OsimImport imported;
   fs::path dir;
@@ -73,7 +83,7 @@ const DmFixture& Dm() {
     d.dir = fs::path(testing::TempDir()) / ("osim_import_" + std::to_string(getpid()));
     WriteOsimImport(d.imported, d.dir.string());
     Config c = Config::Defaults();
-    c.MergeFile((d.dir / "subject.toml").string());
+    c.MergeFile((d.dir / "run.toml").string());
     d.model = BuildModel(c);
     return d;
   }();
@@ -152,19 +162,47 @@ TEST(OsimImport, SegmentsLandmarksMusclesAndWrapFromTheModel) {
   EXPECT_NEAR(m.bodies[kPatella].mass_kg, 0.4494863, 1e-9);
   // talus + calcn + toes.
   EXPECT_NEAR(m.bodies[kFoot].mass_kg, 0.04149104 + 1.13869862 + 0.18209958, 1e-9);
-  // The femur's own inertia (0.1765, 0.0362015, 0.1765 kg m^2 about its COM).
-  EXPECT_NEAR(m.bodies[kFemur].inertia_Bcm_B(0, 0), 0.1765, 1e-9);
-  EXPECT_NEAR(m.bodies[kFemur].inertia_Bcm_B(1, 1), 0.0362015, 1e-9);
-  // Hip centre: minus the knee's femoral offset (-6.33, -426.668, -1.335) mm.
-  EXPECT_NEAR(m.p_FoHip_F.x(), 0.00633, 1e-12);
-  EXPECT_NEAR(m.p_FoHip_F.y(), 0.426668, 1e-12);
+  // The femur's own inertia (0.1765, 0.0362015, 0.1765 kg m^2 about its COM, femur_r axes),
+  // seen from genu's femoral frame (its diagonal: genu keeps radii of gyration).
+  const OsimImport& im = dm.imported;
+  const Eigen::Matrix3d I_femur = im.R_JointGenu[kFemur].transpose() *
+                                  Eigen::Vector3d(0.1765, 0.0362015, 0.1765).asDiagonal() *
+                                  im.R_JointGenu[kFemur];
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(m.bodies[kFemur].inertia_Bcm_B(i, i), I_femur(i, i), 1e-9);
+  }
+  // genu's frames in the OpenSim joint frames (the mesh implant's component frames).
+  auto in_genu = [&](int b, const Eigen::Vector3d& p_joint) {
+    return Eigen::Vector3d(im.R_JointGenu[b].transpose() * (p_joint - im.p_JointoGenuo_Joint[b]));
+  };
+  // Hip centre: minus the knee's femoral offset (-6.33, -426.668, -1.335) mm in the knee frame.
+  EXPECT_NEAR((m.p_FoHip_F - in_genu(kFemur, {0.00633, 0.426668, 0.001335})).norm(), 0.0, 1e-12);
   // Ankle: the ankle joint's tibial offset (-10.1, -404, 0) mm.
-  EXPECT_NEAR(m.p_ToAnkle_T.y(), -0.404, 1e-12);
-  // The knee's default coordinates: genu's adduction and rotation are minus OpenSim's
-  // knee_add_r and knee_rot_r (the tibia moves on the femur there, the femur on the tibia here).
-  EXPECT_NEAR(m.q_reference[kKneeAdduction], 0.071510118805, 1e-9);
-  EXPECT_NEAR(m.q_reference[kKneeRotation], 0.016737044302, 1e-9);
-  EXPECT_NEAR(m.q_reference[kKneeFlexion], 3.4697146e-05, 1e-12);
+  EXPECT_NEAR((m.p_ToAnkle_T - in_genu(kTibia, {-0.0101, -0.404, 0.0})).norm(), 0.0, 1e-12);
+  // The derived femoral and patellar frames sit close to the joint frames (within 10 mm and
+  // 5 deg); the tibia's origin moves down to the tray, about 40 mm below the knee frame.
+  for (int b : {kFemur, kPatella}) {
+    EXPECT_LT(im.p_JointoGenuo_Joint[b].norm(), 0.01) << BodyName(b);
+    EXPECT_LT(Eigen::AngleAxisd(im.R_JointGenu[b]).angle(), 5.0 * M_PI / 180.0) << BodyName(b);
+  }
+  EXPECT_GT(im.p_JointoGenuo_Joint[kTibia].y(), -0.050);
+  EXPECT_LT(im.p_JointoGenuo_Joint[kTibia].y(), -0.030);
+  // The tibia keeps the knee frame's axes; the tray's tilt is the placement.
+  EXPECT_TRUE(im.R_JointGenu[kTibia].isIdentity(1e-15));
+  EXPECT_LT(std::abs(im.tibial_slope_deg), 10.0);
+  EXPECT_LT(std::abs(im.tibial_varus_deg), 10.0);
+  EXPECT_NE(im.implant_toml.find("tibial_slope_deg = "), std::string::npos);
+  // The knee's default coordinates in the joint frames: genu's adduction and rotation are minus
+  // OpenSim's knee_add_r and knee_rot_r (the tibia moves on the femur there, the femur on the
+  // tibia here). With the derived frames the pose is the same relative pose of other frames:
+  // the femur-tibia rotation is the joint's composed with the frame rotations.
+  Eigen::Matrix3d R_TF_joint = im.R_JointGenu[kTibia] * GroodSuntayRotation(m.q_reference) *
+                               im.R_JointGenu[kFemur].transpose();
+  const Eigen::Matrix3d R_FT_osim = (Eigen::AngleAxisd(-3.4697146e-05, Eigen::Vector3d::UnitZ()) *
+                                     Eigen::AngleAxisd(-0.071510118805, Eigen::Vector3d::UnitX()) *
+                                     Eigen::AngleAxisd(-0.016737044302, Eigen::Vector3d::UnitY()))
+                                        .toRotationMatrix();
+  EXPECT_LT((R_TF_joint * R_FT_osim - Eigen::Matrix3d::Identity()).norm(), 1e-9);
 
   // The knee's muscles: four quadriceps, four hamstrings, two gastrocnemius heads; shares
   // from max_isometric_force (vasmed 1443.7 N of 5572.1 N).
@@ -188,8 +226,10 @@ TEST(OsimImport, SegmentsLandmarksMusclesAndWrapFromTheModel) {
   // KnExt_at_fem_r: radius 29.5 mm, at (10.6, -418.8, 0) mm in femur_r.
   ASSERT_EQ(m.wrap_cylinders.size(), 1u);
   EXPECT_NEAR(m.wrap_cylinders[0].radius_m, 0.0295, 1e-12);
-  EXPECT_NEAR(m.wrap_cylinders[0].p_BoC_B.x(), 0.0106 + 0.00633, 1e-12);
-  EXPECT_NEAR(m.wrap_cylinders[0].p_BoC_B.y(), -0.4188 + 0.426668, 1e-12);
+  EXPECT_NEAR((m.wrap_cylinders[0].p_BoC_B -
+               in_genu(kFemur, {0.0106 + 0.00633, -0.4188 + 0.426668, 0.001335}))
+                  .norm(),
+              0.0, 1e-12);
 }
 
 TEST(OsimImport, EveryElementGenuDoesNotRepresentIsListed) {
