@@ -151,13 +151,6 @@ const Template* FindTemplate(std::string_view section, std::string_view type) {
   return nullptr;
 }
 
-bool IsTemplate(std::string_view file_name) {
-  for (const Template& t : Templates()) {
-    if (t.name == file_name) return true;
-  }
-  return false;
-}
-
 // "subject.ligaments.pcl_am.origin_mm" -> {"subject.ligaments", "pcl_am", "origin_mm"}.
 struct MemberKey {
   std::string_view set, member, key;
@@ -180,13 +173,13 @@ std::optional<MemberKey> AsMemberKey(std::string_view path) {
 
 }  // namespace
 
-// Every embedded file merged, templates included: the source of member templates and of the
+// The defaults with every template merged in: the source of member templates and of the
 // stand-in values used while collecting problems.
 const Config& Config::Catalogue() {
   static const Config catalogue = [] {
-    Config c;
-    for (const EmbeddedFile& f : EmbeddedFiles()) {
-      c.MergeToml(f.text, std::string(f.name), /*allow_new_keys=*/true);
+    Config c = Defaults();
+    for (const Template& t : Templates()) {
+      c.MergeToml(t.text, std::string(t.name), /*allow_new_keys=*/true);
     }
     return c;
   }();
@@ -207,10 +200,14 @@ const ConfigEntry* Config::CatalogueEntry(std::string_view path) {
   return it == c.entries_.end() ? nullptr : &it->second;
 }
 
+// The embedded files that make the defaults besides the default templates; data/ holds more
+// (other templates, example sweeps) that are embedded but not merged.
+constexpr std::string_view kDefaultFiles[] = {"data/subjects/reference.toml", "data/solver.toml"};
+
 Config Config::Defaults() {
   Config config;
-  for (const EmbeddedFile& f : EmbeddedFiles()) {
-    if (!IsTemplate(f.name)) config.MergeToml(f.text, std::string(f.name), true);
+  for (std::string_view name : kDefaultFiles) {
+    config.MergeToml(EmbeddedFileText(name), std::string(name), /*allow_new_keys=*/true);
   }
   for (const TemplatedSection& s : kTemplatedSections) {
     const Template* t = FindTemplate(s.section, s.default_type);

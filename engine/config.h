@@ -77,7 +77,7 @@ class Config {
   std::string ToToml() const;
 
  private:
-  // Every embedded file merged (templates included), and the entry standing for a path there.
+  // The defaults with every template merged in, and the entry standing for a path there.
   static const Config& Catalogue();
   static const ConfigEntry* CatalogueEntry(std::string_view path);
   const ConfigEntry& Get(std::string_view path) const;
