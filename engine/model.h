@@ -134,6 +134,8 @@ struct TimedMotion {
   CubicSpline foot_heel_rise_deg;   // foot about the ground pivot, + lifts the heel (about -Z)
   CubicSpline tibia_lean_deg;       // tibia relative to the foot, + leans forward (about -Z)
   CubicSpline trunk_flexion_deg;    // pelvis and upper body in ground, + flexes forward (-Z)
+  // Co-contraction as functions of the trial's clock, N; empty: the polynomials of flexion.
+  CubicSpline hamstrings_force_N, gastrocnemius_force_N;
   // The foot pivots about the heel (p_FootoHeel_Foot at Model::p_NoGround_N) before
   // pivot_switch_s (activity time) and about the forefoot point from then on; the forefoot's
   // ground point is where the foot puts it at the switch, so the pose stays continuous.

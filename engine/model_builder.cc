@@ -315,6 +315,27 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
   m.hip_spring.damping_N_s_per_m =
       c.Number("activity.hip_spring.damping_n_s_per_mm", 0.0, 1e3) / kMm;
 
+  // Co-contraction tables [t0, F0, t1, F1, ...] of trial time (s) and force (N).
+  for (const char* group : {"hamstrings", "gastrocnemius"}) {
+    const std::string key = std::string("activity.") + group + "_time_table_s_n";
+    const std::vector<double> table = c.Numbers(key);
+    if (table.empty()) continue;
+    if (table.size() % 2 != 0 || table.size() < 4) {
+      Reject(c, key, "expected pairs [time_s, force_n, ...], at least two");
+    }
+    std::vector<double> t, f;
+    for (size_t i = 0; i < table.size(); i += 2) {
+      if (!t.empty() && !(table[i] > t.back())) Reject(c, key, "times must increase strictly");
+      t.push_back(table[i]);
+      f.push_back(table[i + 1]);
+    }
+    if (t.front() > start || t.back() < end) {
+      Reject(c, key, "the table's times must cover the window [activity.start_s, activity.end_s]");
+    }
+    (std::string(group) == "hamstrings" ? tm.hamstrings_force_N : tm.gastrocnemius_force_N) =
+        CubicSpline(t, f);
+  }
+
   // The flexion profile keeps the start flexion (initial pose) and the window's length.
   m.flexion.start_deg = tm.desired_flexion_deg(start);
   m.flexion.end_deg = tm.desired_flexion_deg(end);

@@ -5,6 +5,8 @@
 //   quadriceps    F_Q from the controller (engine/controller.cc)
 //   hamstrings    F_H = sum_i HFC_i flexion^i (flexion in degrees)
 //   gastrocnemius F_G = sum_i GFC_i flexion^i
+// or, in a time-driven activity that tabulates them, F_H(t) and F_G(t) of the trial's clock
+// (Model::timed, docs/activities.md).
 // along the straight line from its insertion towards its origin, or, for a fibre with a wrap
 // cylinder, along its geodesic over the cylinder (engine/wrapping.h, MODEL.md §5.3): then the
 // insertion and the origin are pulled towards their tangent points and the cylinder's body
@@ -23,6 +25,16 @@ void ComputeMuscles(const Model& model, Workspace& ws) {
   ws.wrench_quadriceps_unit.Clear();
   ws.hamstrings_force_N = std::max(0.0, model.hamstrings_force_N(ws.flexion_deg));
   ws.gastrocnemius_force_N = std::max(0.0, model.gastrocnemius_force_N(ws.flexion_deg));
+  if (model.driver == ActivityDriver::kTime) {
+    const double t = model.timed.trial_start_s + ws.time_s;
+    const TimedMotion& timed = model.timed;
+    if (!timed.hamstrings_force_N.empty()) {
+      ws.hamstrings_force_N = std::max(0.0, timed.hamstrings_force_N(t));
+    }
+    if (!timed.gastrocnemius_force_N.empty()) {
+      ws.gastrocnemius_force_N = std::max(0.0, timed.gastrocnemius_force_N(t));
+    }
+  }
   for (size_t i = 0; i < model.muscles.size(); ++i) {
     const MuscleFibre& m = model.muscles[i];
     double group_force = 0.0;

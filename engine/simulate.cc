@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "engine/controller.h"
@@ -56,6 +57,9 @@ SimulationResult Simulate(const Model& model, const std::function<void(double)>&
   } else {
     Forward(model, ws);
   }
+  // The knee starts at the desired flexion rate (zero for the ramps of flexion-driven
+  // activities; a measured window may start in motion). The other speeds start at rest.
+  ws.u[kKneeFlexion] = DesiredFlexion(model, 0.0).rate_deg_per_s * std::numbers::pi / 180.0;
   Forward(model, ws);
 
   result.channels = DeclareChannels(model);

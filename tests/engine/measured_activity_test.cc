@@ -253,6 +253,26 @@ TEST(MeasuredActivity, ErrorsNameTheFileKeyValueAndRule) {
       << e;
 }
 
+TEST(MeasuredActivity, CoContractionFromTimeTables) {
+  // A linear gastrocnemius table (the spline through collinear points is the line); the
+  // hamstrings keep their polynomial of flexion.
+  const Model m = BuildModel(
+      MeasuredConfig("gastrocnemius_time_table_s_n = [0.0, 100.0, 1.0, 300.0, 2.0, 500.0]\n"));
+  Workspace ws(m);
+  ws.time_s = 0.25;  // trial time 0.75 s
+  Forward(m, ws);
+  EXPECT_NEAR(ws.gastrocnemius_force_N, 250.0, 1e-9);
+  EXPECT_NEAR(ws.hamstrings_force_N, m.hamstrings_force_N(ws.flexion_deg), 1e-12);
+  std::string e = BuildError(MeasuredConfig("hamstrings_time_table_s_n = [0.0, 1.0, 2.0]\n"));
+  EXPECT_NE(e.find("activity.hamstrings_time_table_s_n = [0, 1, 2]: expected pairs"),
+            std::string::npos)
+      << e;
+  e = BuildError(MeasuredConfig("hamstrings_time_table_s_n = [0.6, 1.0, 2.0, 1.0]\n"));
+  EXPECT_NE(e.find("must cover the window"), std::string::npos) << e;
+  e = BuildError(MeasuredConfig("hamstrings_time_table_s_n = [0.0, 1.0, 0.0, 1.0, 2.0, 1.0]\n"));
+  EXPECT_NE(e.find("times must increase strictly"), std::string::npos) << e;
+}
+
 TEST(MeasuredActivity, KneeOnlyGoniometerTrialLoads) {
   // goniometer.csv: time and the knee angle only; the other angles map to "".
   std::ostringstream csv;
