@@ -234,19 +234,34 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
     rule << "must lie below the Nyquist frequency of " << table.path << " (" << 0.5 / dt << " Hz)";
     Reject(c, "activity.filter_cutoff_hz", rule.str());
   }
-  // The window, inside the data.
+  // The window inside the data, and the mapped columns present: each problem is reported
+  // (all of them when the configuration collects problems) before any column is read.
+  const size_t problems_before = c.problems().size();
   std::ostringstream range;
   range << "the data of " << table.path << " span [" << time.front() << ", " << time.back()
         << "] s";
   const double start = c.Number("activity.start_s");
   const double end = c.Number("activity.end_s");
   if (start < time.front() || start >= time.back()) {
-    Reject(c, "activity.start_s", "outside the trial (" + range.str() + ")");
+    c.Problem("activity.start_s", "outside the trial (" + range.str() + ")");
   }
   if (end <= start || end > time.back()) {
-    Reject(c, "activity.end_s",
-           "must lie after activity.start_s and inside the trial (" + range.str() + ")");
+    c.Problem("activity.end_s",
+              "must lie after activity.start_s and inside the trial (" + range.str() + ")");
   }
+  std::string present;
+  for (const std::string& n : table.names) present += (present.empty() ? "" : ", ") + n;
+  for (const char* key : {"activity.columns.knee_flexion", "activity.columns.hip_flexion",
+                          "activity.columns.ankle_plantar_flexion"}) {
+    const std::string name = c.String(key);
+    if (name.empty() && std::string(key) == "activity.columns.knee_flexion") {
+      c.Problem(key, "the knee flexion must be mapped to a column");
+    } else if (!name.empty() && !table.HasColumn(name)) {
+      c.Problem(key, "no column \"" + name + "\" in " + table.path +
+                         " (columns present: " + present + ")");
+    }
+  }
+  if (c.problems().size() > problems_before) return;  // collecting: the rest needs them
   tm.trial_start_s = start;
 
   const std::vector<double> knee =
@@ -255,9 +270,6 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
       MappedColumn(c, table, time, "activity.columns.hip_flexion", cutoff, time);
   const std::vector<double> ankle =
       MappedColumn(c, table, time, "activity.columns.ankle_plantar_flexion", cutoff, time);
-  if (c.String("activity.columns.knee_flexion").empty()) {
-    Reject(c, "activity.columns.knee_flexion", "the knee flexion must be mapped to a column");
-  }
   // Heel rise from the foot's own table, on the leg table's clock.
   std::vector<double> heel(time.size(), 0.0);
   if (!c.String("activity.foot.csv").empty()) {

@@ -217,10 +217,10 @@ TEST(MeasuredActivity, ErrorsNameTheFileKeyValueAndRule) {
       << e;
   // Missing column: names the key that asked and lists the columns present.
   e = BuildError(MeasuredConfig("[activity.columns]\nhip_flexion = \"hip_deg\"\n"));
-  EXPECT_NE(e.find("no column \"hip_deg\" (asked for by activity.columns.hip_flexion"),
+  EXPECT_NE(e.find(run + ": activity.columns.hip_flexion = 'hip_deg': no column \"hip_deg\" in "),
             std::string::npos)
       << e;
-  EXPECT_NE(e.find("columns present: time_s, hip_flexion_deg"), std::string::npos) << e;
+  EXPECT_NE(e.find("leg.csv (columns present: time_s, hip_flexion_deg"), std::string::npos) << e;
   // Window outside the data.
   e = BuildError(MeasuredConfig("end_s = 2.5\n"));
   EXPECT_NE(e.find(run + ": activity.end_s = 2.5: must lie after activity.start_s and inside "
@@ -251,6 +251,20 @@ TEST(MeasuredActivity, ErrorsNameTheFileKeyValueAndRule) {
   e = BuildError(MeasuredConfig("[activity.torso_mass]\nwindows_s = [0.6]\n"));
   EXPECT_NE(e.find("activity.torso_mass.windows_s = [0.6]: expected pairs"), std::string::npos)
       << e;
+}
+
+TEST(MeasuredActivity, CollectsEveryWindowAndColumnProblem) {
+  Config c = MeasuredConfig(
+      "end_s = 7.0\n[activity.columns]\nknee_flexion = \"knee\"\nankle_plantar_flexion = "
+      "\"ankle\"\n");
+  c.CollectProblems();
+  const std::string e = BuildError(c);
+  EXPECT_NE(e.find("activity.end_s = 7: must lie after"), std::string::npos) << e;
+  EXPECT_NE(e.find("activity.columns.knee_flexion = 'knee': no column"), std::string::npos) << e;
+  EXPECT_NE(e.find("activity.columns.ankle_plantar_flexion = 'ankle': no column"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("activity.columns.hip_flexion"), std::string::npos) << e;
 }
 
 TEST(MeasuredActivity, CoContractionFromTimeTables) {
