@@ -15,6 +15,7 @@ namespace {
 struct ImportOsimOptions {
   std::string model, out_dir;
   double height_m = 0.0;
+  bool match_wrapped_strain = false;
 };
 
 int ImportOsimCommand(const ImportOsimOptions& o) {
@@ -22,6 +23,7 @@ int ImportOsimCommand(const ImportOsimOptions& o) {
   try {
     OsimImportOptions options;
     options.height_m = o.height_m;
+    options.match_wrapped_strain = o.match_wrapped_strain;
     imported = ImportOsim(o.model, options);
   } catch (const std::exception& e) {
     PrintBadInput("import-osim", e);
@@ -64,6 +66,9 @@ void RegisterImportOsim(CLI::App& app) {
   cmd->add_option("--height-m", o->height_m,
                   "subject height (m); default: estimated from the thigh and shank lengths")
       ->check(CLI::Range(1.0, 2.5));
+  cmd->add_flag("--match-wrapped-strain", o->match_wrapped_strain,
+                "bundles whose path touches a wrap object at the default pose keep that path's "
+                "strain (default: its slack length on the straight line)");
   cmd->footer(
       "Example:\n  genu import-osim ../shared/data/gc6-dm/DM.osim -o dm/ && genu check "
       "dm/run.toml\nExit codes: 0 success, 2 bad input (the message names the file, the element "

@@ -476,6 +476,45 @@ bool SegmentCrosses(const Document& doc, const XMLElement* w, const Pose& X_grou
   return false;
 }
 
+// Length of the shortest path from a to b (ground) outside a convex wrap object (ellipsoid,
+// cylinder taken as infinite, sphere): a string of 60 points pulled tight, each moved to the
+// midpoint of its neighbours and pushed back onto the surface (radially) when inside, 3000
+// times. It estimates the length of an OpenSim path in contact with its wrap object; the
+// shortest side is taken, whatever the object's quadrant.
+double WrappedLength(const Document& doc, const XMLElement* w, const Pose& X_ground_wrap,
+                     const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Pose X_wg = X_ground_wrap.Inverse();
+  const std::string type = w->Name();
+  Eigen::Vector3d scale =
+      Eigen::Vector3d::Ones();  // the surface is |p / scale| = 1 (in xy for a cylinder)
+  if (type == "WrapEllipsoid") scale = doc.Vector3(w, "dimensions");
+  if (type == "WrapCylinder" || type == "WrapSphere") scale.setConstant(doc.Number(w, "radius"));
+  const bool cylinder = type == "WrapCylinder";
+  constexpr int kPoints = 60, kIterations = 3000;
+  std::vector<Eigen::Vector3d> p(kPoints + 2);
+  const Eigen::Vector3d pa = X_wg * a, pb = X_wg * b;
+  for (int i = 0; i < kPoints + 2; ++i)
+    p[i] = pa + (pb - pa) * (static_cast<double>(i) / (kPoints + 1));
+  for (int it = 0; it < kIterations; ++it) {
+    for (int i = 1; i <= kPoints; ++i) {
+      p[i] = 0.5 * (p[i - 1] + p[i + 1]);
+      Eigen::Vector3d u = p[i].cwiseQuotient(scale);
+      if (cylinder) u.z() = 0.0;
+      const double r = u.norm();
+      if (r < 1.0 && r > 0.0) {
+        if (cylinder) {
+          p[i].head<2>() /= r;
+        } else {
+          p[i] /= r;
+        }
+      }
+    }
+  }
+  double length = 0.0;
+  for (int i = 0; i + 1 < kPoints + 2; ++i) length += (p[i + 1] - p[i]).norm();
+  return length;
+}
+
 struct GenuPoint {
   int body = -1;
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // genu body frame, m
@@ -732,6 +771,10 @@ class Importer {
                     ": attached to a body genu does not represent; not imported");
         continue;
       }
+      // Wrap objects: the segments whose straight line crosses one are measured around it.
+      std::vector<double> segment(pts.size() - 1);
+      for (size_t i = 0; i + 1 < pts.size(); ++i)
+        segment[i] = (pts[i + 1].ground - pts[i].ground).norm();
       for (const XMLElement* w : Children(path, "PathWrapSet", "objects")) {
         const std::string wname = doc_.Text(w, "wrap_object");
         b.wrap_objects.push_back(wname);
@@ -739,12 +782,20 @@ class Importer {
         bool crossed = false;
         if (it != wraps.end()) {
           for (size_t i = 0; i + 1 < pts.size(); ++i) {
-            crossed = crossed || SegmentCrosses(doc_, it->second.first, it->second.second,
-                                                pts[i].ground, pts[i + 1].ground);
+            if (SegmentCrosses(doc_, it->second.first, it->second.second, pts[i].ground,
+                               pts[i + 1].ground)) {
+              crossed = true;
+              segment[i] =
+                  std::max(segment[i], WrappedLength(doc_, it->second.first, it->second.second,
+                                                     pts[i].ground, pts[i + 1].ground));
+            }
           }
+        } else {
+          Unsupported("ligament " + name + ": wrap object " + wname + " not found");
         }
         if (crossed) b.wraps_crossed.push_back(wname);
       }
+      for (double l : segment) b.wrapped_length_m += l;
       // The segment genu keeps: the first one between two different genu bodies; every other
       // segment is held at its default-pose length (within one body it is constant anyway).
       int keep = -1;
@@ -776,20 +827,41 @@ class Importer {
           const bool c =
               std::find(b.wraps_crossed.begin(), b.wraps_crossed.end(), w) != b.wraps_crossed.end();
           list += (list.empty() ? "" : ", ") + w +
-                  (c ? " (crossed by the straight line at the default pose)"
+                  (c ? " (in contact at the default pose: the path is " +
+                           Num(1e3 * (b.wrapped_length_m - b.default_length_m)) +
+                           " mm longer than the straight line, strain " +
+                           Num(b.wrapped_length_m / b.slack_length_m - 1.0) +
+                           (options_.match_wrapped_strain
+                                ? "; genu's bundle keeps that strain)"
+                                : "; genu's bundle keeps the slack length: strain " +
+                                      Num(b.default_length_m / b.slack_length_m - 1.0) + ")")
                      : " (clear at the default pose)");
         }
         Unsupported("ligament " + name + ": wrap objects not modelled, straight line: " + list);
       }
-      // Genu's law with the same force for every length of the kept segment: L0' = L0 - frozen,
-      // e1 L0 unchanged, k (N/m) = k_N / L0 unchanged (docs/osim_import.md).
-      const double l0 = b.slack_length_m - b.frozen_length_m;
-      if (!(l0 > 0.0)) {
-        Unsupported("ligament " + name +
-                    ": the held path parts exceed the slack length; not imported");
-        continue;
+      double l0 = 0.0, e1 = 0.0, k_N_per_m = 0.0, strain = 0.0;
+      if (options_.match_wrapped_strain && b.wrapped_length_m > b.default_length_m + 1e-9) {
+        // In contact with a wrap object: genu's straight bundle gets the path's strain and
+        // stiffness per unit strain at the default pose, L0' = L' / (1 + e), k' = k_N / L0'.
+        b.strain_matched = true;
+        b.frozen_length_m = 0.0;
+        strain = b.wrapped_length_m / b.slack_length_m - 1.0;
+        l0 = kept / (1.0 + strain);
+        e1 = 0.5 * transition;
+        k_N_per_m = b.linear_stiffness_N / l0;
+      } else {
+        // Genu's law with the same force for every length of the kept segment: L0' = L0 - frozen,
+        // e1 L0 unchanged, k (N/m) = k_N / L0 unchanged (docs/osim_import.md).
+        l0 = b.slack_length_m - b.frozen_length_m;
+        if (!(l0 > 0.0)) {
+          Unsupported("ligament " + name +
+                      ": the held path parts exceed the slack length; not imported");
+          continue;
+        }
+        e1 = 0.5 * transition * b.slack_length_m / l0;
+        k_N_per_m = b.linear_stiffness_N / b.slack_length_m;
+        strain = kept / l0 - 1.0;
       }
-      const double e1 = 0.5 * transition * b.slack_length_m / l0;
       std::ostringstream t;
       t << "\n# " << name << ": " << o.osim_body << " -> " << ins.osim_body
         << "; .osim slack length " << Num(1e3 * b.slack_length_m) << " mm, "
@@ -799,8 +871,8 @@ class Importer {
       t << "origin_mm = " << Vec(o.p, 1e3) << "\n";
       t << "insertion_body = " << Quote(BodyName(ins.body)) << "\n";
       t << "insertion_mm = " << Vec(ins.p, 1e3) << "\n";
-      t << "stiffness_n_per_mm = " << Num(b.linear_stiffness_N / b.slack_length_m * 1e-3) << "\n";
-      t << "reference_pose_strain = " << Num(kept / l0 - 1.0) << "\n";
+      t << "stiffness_n_per_mm = " << Num(k_N_per_m * 1e-3) << "\n";
+      t << "reference_pose_strain = " << Num(strain) << "\n";
       t << "e1_strain = " << Num(e1) << "\n";
       t << "damping_s = " << Num(damping) << "\n";
       ligament_toml_ += t.str();
@@ -1256,7 +1328,11 @@ class Importer {
         << Num(1e3 * b.slack_length_m) << " mm, strain "
         << Num(b.default_length_m / b.slack_length_m - 1.0);
       if (b.frozen_length_m > 0.0) r << ", held " << Num(1e3 * b.frozen_length_m) << " mm";
-      if (!b.wraps_crossed.empty()) r << ", straight line crosses a wrap object";
+      if (b.wrapped_length_m > b.default_length_m) {
+        r << ", path around its wrap object " << Num(1e3 * b.wrapped_length_m) << " mm (strain "
+          << Num(b.wrapped_length_m / b.slack_length_m - 1.0)
+          << ", kept by genu's straight bundle)";
+      }
       r << "\n";
     }
     r << "not represented or approximated (" << out_.unsupported.size() << "):\n";

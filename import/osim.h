@@ -37,6 +37,10 @@ class OsimError : public std::runtime_error {
 struct OsimImportOptions {
   std::string side = "r";  // the knee imported: bodies femur_<side>, tibia_<side>, ...
   double height_m = 0.0;   // subject height; 0 = estimated from the segment lengths
+  // Bundles whose path touches a wrap object at the default pose: false keeps the .osim slack
+  // length on genu's straight bundle (slacker than the wrapped path); true keeps the wrapped
+  // path's strain and stiffness per unit strain there instead (docs/osim_import.md).
+  bool match_wrapped_strain = false;
 };
 
 // One Blankevoort bundle as imported.
@@ -51,6 +55,13 @@ struct OsimBundle {
   double frozen_length_m = 0.0;
   std::vector<std::string> wrap_objects;   // named in the path; genu's bundle is straight
   std::vector<std::string> wraps_crossed;  // of those, the ones the straight path crosses
+  // The path's length with its wrap contact at the default pose (the shortest path around the
+  // objects it crosses; default_length_m when it crosses none).
+  double wrapped_length_m = 0.0;
+  // True when the path touches a wrap object at the default pose and the import keeps its
+  // strain (OsimImportOptions::match_wrapped_strain): genu's straight bundle then has the path's
+  // strain and stiffness per unit strain there (L0 and k rescaled), not its lengths.
+  bool strain_matched = false;
 };
 
 struct OsimImport {

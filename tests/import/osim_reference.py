@@ -6,8 +6,11 @@ Reads an OpenSim 4 model with xml.etree, poses every body at the coordinates' de
 the frame the previous ones produced, then three translations along axes of the parent offset
 frame; PhysicalOffsetFrames rotate by a body-fixed X-Y-Z sequence), and prints one line per
 Blankevoort1991Ligament: name, path length in m (the polyline through its path points, as a
-path with no wrap contact has), slack length in m. With --wraps it also names the wrap objects
-whose surface a straight segment of the path crosses at that pose.
+path with no wrap contact has), slack length in m, and the path length with its wrap contact in m
+(each segment whose straight line enters one of the path's wrap objects replaced by the shortest
+path around the object: a polyline relaxed by repeated midpoint averaging with the points that
+fall inside pushed back onto the surface). With --wraps it also names the wrap objects a
+straight segment crosses at that pose.
 
 Usage: osim_reference.py MODEL.osim [--wraps]
 """
@@ -144,10 +147,7 @@ class Model:
 
 def crosses(model, body, w, a, b):
     """True if the straight segment a-b (ground) enters the wrap object's volume."""
-    R_gb, p_gb = model.pose(body)
-    R_bw = xyz_body_fixed(numbers(w.findtext("xyz_body_rotation")))
-    p_bw = numbers(w.findtext("translation"))
-    R, p = R_gb @ R_bw, R_gb @ p_bw + p_gb
+    R, p = wrap_frame(model, body, w)
     s = np.linspace(0.0, 1.0, 2001)
     pts = (R.T @ ((a[None, :] + s[:, None] * (b - a)[None, :]) - p).T).T
     if w.tag == "WrapEllipsoid":
@@ -161,15 +161,55 @@ def crosses(model, body, w, a, b):
     return None
 
 
+def wrap_frame(model, body, w):
+    R_gb, p_gb = model.pose(body)
+    R_bw = xyz_body_fixed(numbers(w.findtext("xyz_body_rotation")))
+    return R_gb @ R_bw, R_gb @ numbers(w.findtext("translation")) + p_gb
+
+
+def around(model, body, w, a, b, n=60, iterations=3000):
+    """Length of the shortest path a-b (ground) outside the wrap object (cylinders infinite)."""
+    R, p = wrap_frame(model, body, w)
+    pa, pb = R.T @ (a - p), R.T @ (b - p)
+    if w.tag == "WrapEllipsoid":
+        scale, planar = numbers(w.findtext("dimensions")), False
+    else:
+        scale, planar = np.full(3, float(w.findtext("radius"))), w.tag == "WrapCylinder"
+    pts = pa + np.linspace(0.0, 1.0, n + 2)[:, None] * (pb - pa)
+    for _ in range(iterations):
+        # Gauss-Seidel in two colours: even points, then odd points.
+        for start in (1, 2):
+            idx = np.arange(start, n + 1, 2)
+            pts[idx] = 0.5 * (pts[idx - 1] + pts[idx + 1])
+            u = pts[idx] / scale
+            if planar:
+                u[:, 2] = 0.0
+            r = np.linalg.norm(u, axis=1)
+            inside = (r < 1.0) & (r > 0.0)
+            if planar:
+                pts[idx[inside], :2] /= r[inside, None]
+            else:
+                pts[idx[inside]] /= r[inside, None]
+    return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+
+
 def main():
     model = Model(sys.argv[1])
     show_wraps = "--wraps" in sys.argv[2:]
-    wraps = model.wrap_objects() if show_wraps else {}
+    all_wraps = model.wrap_objects()
+    wraps = all_wraps
     for lig in model.model.iter("Blankevoort1991Ligament"):
         pts = [model.point(p.findtext("socket_parent_frame"), numbers(p.findtext("location")))
                for p in lig.findall("GeometryPath/PathPointSet/objects/PathPoint")]
-        length = sum(np.linalg.norm(pts[i + 1] - pts[i]) for i in range(len(pts) - 1))
-        line = "%s %.12f %.12f" % (lig.get("name"), length, float(lig.findtext("slack_length")))
+        segments = [np.linalg.norm(pts[i + 1] - pts[i]) for i in range(len(pts) - 1)]
+        length = sum(segments)
+        for pw in lig.findall("GeometryPath/PathWrapSet/objects/PathWrap"):
+            body, w = all_wraps[pw.findtext("wrap_object")]
+            for i in range(len(pts) - 1):
+                if crosses(model, body, w, pts[i], pts[i + 1]):
+                    segments[i] = max(segments[i], around(model, body, w, pts[i], pts[i + 1]))
+        line = "%s %.12f %.12f %.12f" % (lig.get("name"), length,
+                                          float(lig.findtext("slack_length")), sum(segments))
         if show_wraps:
             hit = []
             for pw in lig.findall("GeometryPath/PathWrapSet/objects/PathWrap"):

@@ -39,7 +39,7 @@ bool PythonWithNumpy() {
 }
 
 struct ReferenceBundle {
-  double length_m, slack_m;
+  double length_m, slack_m, wrapped_m;  // straight path, slack, path with its wrap contact
 };
 
 // name -> (path length at the default pose, slack length) from the reference script.
@@ -55,8 +55,8 @@ std::map<std::string, ReferenceBundle> ReferenceLengths(const std::string& osim)
   if (pclose(pipe) != 0) return {};
   std::istringstream lines(text);
   std::string name;
-  double length, slack;
-  while (lines >> name >> length >> slack) out[name] = {length, slack};
+  double length, slack, wrapped;
+  while (lines >> name >> length >> slack >> wrapped) out[name] = {length, slack, wrapped};
   return out;
 }
 
@@ -76,18 +76,26 @@ struct DmFixture {
   Model model;
 };
 
-const DmFixture& Dm() {
-  static const DmFixture f = [] {
-    DmFixture d;
-    d.imported = ImportOsim(DmModel());
-    d.dir = fs::path(testing::TempDir()) / ("osim_import_" + std::to_string(getpid()));
-    WriteOsimImport(d.imported, d.dir.string());
-    Config c = Config::Defaults();
-    c.MergeFile((d.dir / "run.toml").string());
-    d.model = BuildModel(c);
-    return d;
-  }();
-  return f;
+DmFixture MakeDm(bool match_wrapped_strain) {
+  DmFixture d;
+  OsimImportOptions options;
+  options.match_wrapped_strain = match_wrapped_strain;
+  d.imported = ImportOsim(DmModel(), options);
+  d.dir = fs::path(testing::TempDir()) /
+          ("osim_import_" + std::to_string(getpid()) + (match_wrapped_strain ? "_strain" : ""));
+  WriteOsimImport(d.imported, d.dir.string());
+  Config c = Config::Defaults();
+  c.MergeFile((d.dir / "run.toml").string());
+  d.model = BuildModel(c);
+  return d;
+}
+
+// The default import (slack lengths kept) and the one that keeps wrapped paths' strains.
+const DmFixture& Dm(bool match_wrapped_strain = false) {
+  static const DmFixture lengths = MakeDm(false);
+  if (!match_wrapped_strain) return lengths;
+  static const DmFixture strains = MakeDm(true);
+  return strains;
 }
 
 #define SKIP_WITHOUT_DM()                                                                    \
@@ -100,54 +108,90 @@ TEST(OsimImport, LigamentLengthsAtTheDefaultPoseMatchTheIndependentReference) {
   if (!PythonWithNumpy()) GTEST_SKIP() << "GENU_PYTHON ('" << GENU_PYTHON << "') lacks numpy";
   const std::map<std::string, ReferenceBundle> reference = ReferenceLengths(DmModel());
   ASSERT_EQ(reference.size(), 149u) << "the reference script failed or found other bundles";
-  const DmFixture& dm = Dm();
-  const Model& m = dm.model;
-  ASSERT_EQ(m.ligaments.size(), 149u);
-  std::map<std::string, const OsimBundle*> imported;
-  for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
+  for (const bool match_wrapped_strain : {false, true}) {
+    SCOPED_TRACE(match_wrapped_strain ? "wrapped strains kept" : "slack lengths kept");
+    const DmFixture& dm = Dm(match_wrapped_strain);
+    const Model& m = dm.model;
+    ASSERT_EQ(m.ligaments.size(), 149u);
+    std::map<std::string, const OsimBundle*> imported;
+    for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
 
-  // genu's kinematics at the reference pose (= the .osim default pose).
-  Workspace ws(m);
-  ws.q = m.q_reference;
-  ws.u.setZero();
-  ComputeKinematics(m, ws);
-  double worst_mm = 0.0;
-  for (const LigamentBundle& lig : m.ligaments) {
-    ASSERT_TRUE(reference.count(lig.name)) << lig.name;
-    ASSERT_TRUE(imported.count(lig.name)) << lig.name;
-    const ReferenceBundle& ref = reference.at(lig.name);
-    const double frozen = imported.at(lig.name)->frozen_length_m;
-    const double genu_length =
-        (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm() + frozen;
-    EXPECT_NEAR(genu_length, ref.length_m, 1e-4) << lig.name;  // 0.1 mm
-    worst_mm = std::max(worst_mm, 1e3 * std::abs(genu_length - ref.length_m));
-    // The slack length genu derives from the reference-pose strain is the .osim one.
-    EXPECT_NEAR(lig.law.slack_length_m + frozen, ref.slack_m, 1e-9) << lig.name;
+    // genu's kinematics at the reference pose (= the .osim default pose).
+    Workspace ws(m);
+    ws.q = m.q_reference;
+    ws.u.setZero();
+    ComputeKinematics(m, ws);
+    double worst_mm = 0.0;
+    int wrapped = 0;
+    for (const LigamentBundle& lig : m.ligaments) {
+      ASSERT_TRUE(reference.count(lig.name)) << lig.name;
+      ASSERT_TRUE(imported.count(lig.name)) << lig.name;
+      const ReferenceBundle& ref = reference.at(lig.name);
+      const OsimBundle& b = *imported.at(lig.name);
+      const double chord =
+          (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm();
+      // The straight path (chord plus held parts) is the .osim path through its points.
+      EXPECT_NEAR(chord + b.frozen_length_m, ref.length_m, 1e-4) << lig.name;  // 0.1 mm
+      worst_mm = std::max(worst_mm, 1e3 * std::abs(chord + b.frozen_length_m - ref.length_m));
+      if (ref.wrapped_m == ref.length_m) {
+        EXPECT_EQ(b.wrapped_length_m, b.default_length_m) << lig.name;
+      } else {
+        // In contact with a wrap object: the path around it agrees with the reference's to
+        // 0.1 mm. The eight capsule bundles come out at 8.00 % around their cylinder
+        // (Capsule_r): the strain their slack lengths were set from, which confirms the
+        // estimate on the .osim itself.
+        ++wrapped;
+        EXPECT_NEAR(b.wrapped_length_m, ref.wrapped_m, 1e-4) << lig.name;
+        if (lig.name.rfind("pCAP", 0) == 0) {
+          EXPECT_NEAR(ref.wrapped_m / ref.slack_m - 1.0, 0.08, 5e-4) << lig.name;
+        }
+      }
+      EXPECT_EQ(b.strain_matched, match_wrapped_strain && ref.wrapped_m > ref.length_m) << lig.name;
+      if (b.strain_matched) {
+        // genu's straight bundle carries the wrapped path's strain.
+        EXPECT_NEAR(chord / lig.law.slack_length_m - 1.0, ref.wrapped_m / ref.slack_m - 1.0, 2e-6)
+            << lig.name;
+      } else {
+        // The slack length genu derives from the reference-pose strain is the .osim one.
+        EXPECT_NEAR(lig.law.slack_length_m + b.frozen_length_m, ref.slack_m, 1e-9) << lig.name;
+      }
+    }
+    EXPECT_EQ(wrapped, 8 + 20 + 15 + 10);  // pCAP, MCLs, lPFL, pMC
+    EXPECT_LT(worst_mm, 1e-6);             // in fact the same to round-off
   }
-  RecordProperty("worst_length_error_mm", std::to_string(worst_mm));
-  EXPECT_LT(worst_mm, 1e-6);  // in fact the same to round-off
 }
 
 TEST(OsimImport, BundleLawReproducesBlankevoort1991WithTheOsimParameters) {
   SKIP_WITHOUT_DM();
-  const DmFixture& dm = Dm();
-  std::map<std::string, const OsimBundle*> imported;
-  for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
-  for (const LigamentBundle& lig : dm.model.ligaments) {
-    const OsimBundle& b = *imported.at(lig.name);
-    // OpenSim's Blankevoort1991Ligament with its defaults (transition strain 0.06, damping
-    // 0.003): k = linear_stiffness / slack_length in N/m, e1 = 0.03.
-    BlankevoortBundle osim;
-    osim.stiffness_N_per_m = b.linear_stiffness_N / b.slack_length_m;
-    osim.slack_length_m = b.slack_length_m;
-    osim.reference_strain = 0.03;
-    osim.damping_s = 0.003;
-    for (const double strain : {-0.02, 0.01, 0.05, 0.08, 0.15}) {
-      const double L = b.slack_length_m * (1.0 + strain);
-      const double rate = 0.05;  // m/s
-      EXPECT_NEAR(BlankevoortTension(lig.law, L - b.frozen_length_m, rate),
-                  BlankevoortTension(osim, L, rate), 1e-9 * (1.0 + b.linear_stiffness_N))
-          << lig.name << " at strain " << strain;
+  for (const bool match_wrapped_strain : {false, true}) {
+    const DmFixture& dm = Dm(match_wrapped_strain);
+    std::map<std::string, const OsimBundle*> imported;
+    for (const OsimBundle& b : dm.imported.ligaments) imported[b.name] = &b;
+    for (const LigamentBundle& lig : dm.model.ligaments) {
+      const OsimBundle& b = *imported.at(lig.name);
+      // OpenSim's Blankevoort1991Ligament with its defaults (transition strain 0.06, damping
+      // 0.003): k = linear_stiffness / slack_length in N/m, e1 = 0.03.
+      BlankevoortBundle osim;
+      osim.stiffness_N_per_m = b.linear_stiffness_N / b.slack_length_m;
+      osim.slack_length_m = b.slack_length_m;
+      osim.reference_strain = 0.03;
+      osim.damping_s = 0.003;
+      for (const double strain : {-0.02, 0.01, 0.05, 0.08, 0.15}) {
+        const double strain_rate = 0.5;  // 1/s
+        const double L = b.slack_length_m * (1.0 + strain), rate = b.slack_length_m * strain_rate;
+        if (b.strain_matched) {
+          // The same strain gives the same force (stiffness per unit strain kept).
+          const double L0 = lig.law.slack_length_m;
+          EXPECT_NEAR(BlankevoortTension(lig.law, L0 * (1.0 + strain), L0 * strain_rate),
+                      BlankevoortTension(osim, L, rate), 1e-9 * (1.0 + b.linear_stiffness_N))
+              << lig.name << " at strain " << strain;
+        } else {
+          // The same length of the whole path gives the same force.
+          EXPECT_NEAR(BlankevoortTension(lig.law, L - b.frozen_length_m, rate),
+                      BlankevoortTension(osim, L, rate), 1e-9 * (1.0 + b.linear_stiffness_N))
+              << lig.name << " at strain " << strain;
+        }
+      }
     }
   }
 }
@@ -245,8 +289,9 @@ TEST(OsimImport, EveryElementGenuDoesNotRepresentIsListed) {
   EXPECT_TRUE(listed("muscle sart_r"));                 // crosses the knee, no genu group
   EXPECT_TRUE(listed("ligament ITB_r: 4-point path"));  // held hip segment
   EXPECT_TRUE(listed("ligament MCLs1: wrap objects"));  // ellipsoid wrap
-  EXPECT_TRUE(listed("Gastroc_at_Condyles_r"));         // ellipsoid muscle wrap
-  EXPECT_TRUE(listed("SpringGeneralizedForce"));        // other forces
+  EXPECT_TRUE(listed("ligament PT1: wrap objects not modelled, straight line: PatTen_r (clear"));
+  EXPECT_TRUE(listed("Gastroc_at_Condyles_r"));   // ellipsoid muscle wrap
+  EXPECT_TRUE(listed("SpringGeneralizedForce"));  // other forces
   EXPECT_TRUE(listed("markers: 64"));
   // The report file has them all.
   std::ifstream in(Dm().dir / "import_report.txt");
