@@ -4,6 +4,7 @@ genu_test(import_tests
   LIBS genu_import
   LABELS unit)
 
-# The OpenSim import against an independent Python computation (needs GENU_PYTHON with numpy and
-# the shared data; skips without them).
+# The OpenSim import: bad input (unit), and the DM model end to end against an independent Python
+# computation (needs GENU_PYTHON with numpy and the shared data; skips without them).
 genu_test(osim_import_tests SOURCES osim_test.cc LIBS genu_import LABELS unit)
+genu_test(osim_dm_import_tests SOURCES osim_dm_test.cc LIBS genu_import LABELS import)
