@@ -206,7 +206,17 @@ std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
   if (name.empty()) return std::vector<double>(t.size(), 0.0);
   std::vector<double> y = table.Column(name, key);
   if (cutoff_hz > 0.0) {
+    // The filter assumes uniform sampling: every interval within 1 % of the mean one.
     const double dt = (time.back() - time.front()) / (time.size() - 1);
+    for (size_t i = 1; i < time.size(); ++i) {
+      if (std::abs(time[i] - time[i - 1] - dt) > 0.01 * dt) {
+        std::ostringstream rule;
+        rule << "the low-pass filter needs uniformly sampled rows, but " << table.path << " steps "
+             << time[i] - time[i - 1] << " s at data row " << i + 1 << " against a mean of " << dt
+             << " s (set 0 to turn the filter off)";
+        Reject(c, "activity.filter_cutoff_hz", rule.str());
+      }
+    }
     y = LowPassZeroPhase(y, dt, cutoff_hz);
   }
   const CubicSpline spline(time, y);
@@ -277,9 +287,11 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
     const std::vector<double>& foot_time =
         foot.TimeColumn(c.String("activity.foot.time_column"), "activity.foot.time_column");
     if (foot_time.front() > start || foot_time.back() < end) {
-      throw ConfigError(
-          foot.path + ": its time column spans [" + std::to_string(foot_time.front()) + ", " +
-          std::to_string(foot_time.back()) + "] s, which does not cover the activity window");
+      std::ostringstream rule;
+      rule << "its time column spans [" << foot_time.front() << ", " << foot_time.back()
+           << "] s, which does not cover the window [" << start << ", " << end
+           << "] s of activity.start_s and activity.end_s";
+      Reject(c, "activity.foot.csv", foot.path + ": " + rule.str());
     }
     heel = MappedColumn(c, foot, foot_time, "activity.foot.heel_rise_column", cutoff, time);
     const double offset = c.Number("activity.foot.heel_rise_offset_deg", -90.0, 90.0);

@@ -247,6 +247,27 @@ TEST(MeasuredActivity, ErrorsNameTheFileKeyValueAndRule) {
   EXPECT_NE(e.find("activity.filter_cutoff_hz = 60: must lie below the Nyquist frequency"),
             std::string::npos)
       << e;
+  // Non-uniform rows under the filter.
+  {
+    // 100 Hz with one row missing at 0.51 s.
+    std::ofstream uneven((TestDir() / "uneven.csv").string());
+    uneven << "time_s,knee_flexion_deg,hip_flexion_deg,ankle_plantar_flexion_deg\n";
+    for (int i = 0; i <= 200; ++i) {
+      if (i != 51) uneven << 0.01 * i << "," << Knee(0.01 * i) << ",0,0\n";
+    }
+  }
+  e = BuildError(MeasuredConfig("kinematics_csv = \"uneven.csv\"\n"));
+  EXPECT_NE(e.find("activity.filter_cutoff_hz = 6: the low-pass filter needs uniformly sampled "
+                   "rows"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(BuildError(MeasuredConfig("kinematics_csv = \"uneven.csv\"\nfilter_cutoff_hz = 0.0\n")),
+            "");
+  // A foot table that does not cover the window.
+  std::ofstream((TestDir() / "short_foot.csv").string()) << "time_s,foot_rot_y_deg\n0,0\n1,0\n";
+  e = BuildError(MeasuredConfig("[activity.foot]\ncsv = \"short_foot.csv\"\n"));
+  EXPECT_NE(e.find("activity.foot.csv = 'short_foot.csv': "), std::string::npos) << e;
+  EXPECT_NE(e.find("does not cover the window [0.5, 1.5] s"), std::string::npos) << e;
   // Odd torso windows.
   e = BuildError(MeasuredConfig("[activity.torso_mass]\nwindows_s = [0.6]\n"));
   EXPECT_NE(e.find("activity.torso_mass.windows_s = [0.6]: expected pairs"), std::string::npos)
