@@ -11,6 +11,7 @@ void RegisterConfigCommands(CLI::App& app);  // cli/config_commands.cc: config, 
 void RegisterOutcomes(CLI::App& app);        // cli/outcomes.cc
 void RegisterReport(CLI::App& app);          // cli/report.cc
 void RegisterExportGeometry(CLI::App& app);  // cli/export_geometry.cc
+void RegisterSweep(CLI::App& app);           // cli/sweep.cc: sweep, merge
 void RegisterImportOsim(CLI::App& app);      // cli/import_osim.cc
 
 // The exit code set by the subcommand that ran.

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       "  genu simulate knee.toml --set implant.placement.tibial_slope_deg=3 -o knee.h5\n"
       "  genu config --set solver.integrator=dormand_prince45   every key, unit and source\n"
       "  genu report a.h5 b.h5 -o report/         plots of several runs overlaid\n"
+      "  genu sweep data/sweeps/pcr_placement.toml -o placement.h5   a design-space sweep\n"
       "Exit codes: 0 success, 1 the simulation ended abnormally (reason in the file), 2 bad "
       "input.\nDocumentation: README.md and docs/ in the source tree.");
   genu::cli::RegisterSimulate(app);
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   genu::cli::RegisterOutcomes(app);
   genu::cli::RegisterReport(app);
   genu::cli::RegisterExportGeometry(app);
+  genu::cli::RegisterSweep(app);
   genu::cli::RegisterImportOsim(app);
   genu::cli::RegisterInfo(app);
   try {

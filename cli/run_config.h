@@ -26,6 +26,6 @@ struct ConfigOptions {
 // "genu COMMAND: bad input: PROBLEM" on stderr, one line per problem.
 void PrintBadInput(std::string_view command, const std::exception& e);
 
-inline constexpr int kExitOk = 0, kExitAbnormal = 1, kExitBadInput = 2;
+inline constexpr int kExitOk = 0, kExitAbnormal = 1, kExitBadInput = 2, kExitInterrupted = 130;
 
 }  // namespace genu::cli

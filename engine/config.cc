@@ -280,7 +280,7 @@ void Config::MergeToml(std::string_view text, const std::string& source, bool al
         SwitchTemplate(std::string(s.section), *type, source);
     }
     // A file that names a subject brings its own member sets.
-    if (source != "--set" && leaf("subject.name")) {
+    if (!setting_ && leaf("subject.name")) {
       for (std::string_view set : kMemberSets) {
         const std::string prefix = std::string(set) + ".";
         for (auto it = entries_.lower_bound(prefix);
@@ -371,10 +371,10 @@ void Config::MergeFile(const std::string& path) {
   MergeToml(text.str(), path, /*allow_new_keys=*/false);
 }
 
-void Config::Set(std::string_view assignment) {
+void Config::Set(std::string_view assignment, const std::string& source) {
   const size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    Report("--set " + std::string(assignment) + ": expected PATH=VALUE");
+    Report(source + " " + std::string(assignment) + ": expected PATH=VALUE");
     return;
   }
   std::string path(assignment.substr(0, eq));
@@ -388,7 +388,9 @@ void Config::Set(std::string_view assignment) {
     quoted << toml::value<std::string>(value);
     value = quoted.str();
   }
-  MergeToml(path + " = " + value, "--set", /*allow_new_keys=*/false);
+  setting_ = true;
+  MergeToml(path + " = " + value, source, /*allow_new_keys=*/false);
+  setting_ = false;
 }
 
 std::string Config::Text(std::string_view path) const { return ValueText(Get(path).value); }

@@ -41,7 +41,8 @@ class Config {
   void MergeToml(std::string_view text, const std::string& source, bool allow_new_keys);
   void MergeFile(const std::string& path);  // a user file, new keys not allowed
   // "--set path=value": value is parsed as a TOML value (number, bool, "string", [array]).
-  void Set(std::string_view assignment);
+  // `source` names the layer in messages (a sweep factor, say).
+  void Set(std::string_view assignment, const std::string& source = "--set");
 
   bool Has(std::string_view path) const;
   double Number(std::string_view path) const;
@@ -88,6 +89,7 @@ class Config {
                       const std::string& source);
   std::map<std::string, ConfigEntry, std::less<>> entries_;
   bool collecting_ = false;
+  bool setting_ = false;  // merging a Set() assignment, not a file
   mutable std::vector<std::string> problems_;
 };
 

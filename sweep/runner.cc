@@ -1,0 +1,243 @@
+#include "sweep/runner.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <oneapi/tbb/concurrent_queue.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "engine/model_builder.h"
+#include "results/run_file.h"
+#include "sweep/journal.h"
+#include "sweep/parallel.h"
+#include "sweep/sweep_file.h"
+
+namespace genu {
+namespace {
+
+namespace fs = std::filesystem;
+
+void SyncFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+void SyncDirectoryOf(const std::string& path) {
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  SyncFile(dir.string());
+}
+
+// Replaces `path` atomically by a copy with the journal's records stored: the file on disk is
+// always either the previous complete file or the new one.
+void Checkpoint(const std::string& path, const std::string& journal_path) {
+  std::vector<VariantRecord> batch;
+  const std::string tmp = path + ".checkpoint";
+  fs::copy_file(path, tmp, fs::copy_options::overwrite_existing);
+  Journal::Replay(journal_path, [&](VariantRecord&& r) {
+    batch.push_back(std::move(r));
+    if (batch.size() == 64) {
+      WriteRecords(tmp, batch);
+      batch.clear();
+    }
+  });
+  WriteRecords(tmp, batch);
+  SyncFile(tmp);
+  fs::rename(tmp, path);
+  SyncDirectoryOf(path);
+}
+
+std::string ProvenanceText(const std::string& start) {
+  const Provenance p = CurrentProvenance(start, {{"oneTBB", TbbVersion()}});
+  return "genu " + p.genu_version + " (" + p.git_commit + ")\nbuild flags: " + p.build_flags +
+         "\ndependencies: " + p.dependencies + "\nhost: " + p.host +
+         "\nstarted: " + p.start_time_utc + "\n";
+}
+
+}  // namespace
+
+SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
+    throw ConfigError("--shard " + std::to_string(o.shard_index) + "/" +
+                      std::to_string(o.shard_count) + ": must be I/N with 0 <= I < N");
+  }
+  const Config base = spec.BaseConfig();
+  const Model base_model = BuildModel(base);
+  const RecordLayout layout =
+      MakeRecordLayout(base_model, spec.output == OutputKind::kChannels ? spec.channel_points : 0);
+  const std::vector<std::vector<double>> rows = spec.Variants();
+  const std::string shard = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+  const std::string identity = Fnv1a64(spec.text + "\n" + base.ToToml());
+  const std::string journal_path = o.output + ".journal";
+
+  // Resume a file of the same sweep, or start a new one.
+  std::vector<bool> done(rows.size(), false);
+  SweepProgress progress;
+  if (fs::exists(o.output)) {
+    if (!IsSweepFile(o.output)) {
+      throw ConfigError(o.output + ": exists and is not a genu sweep file (choose another output)");
+    }
+    SweepContents c = ReadSweepFile(o.output);
+    if (c.header.identity != identity || c.header.shard != shard) {
+      throw ConfigError(o.output + ": holds another sweep (identity " + c.header.identity +
+                        ", shard " + c.header.shard + "; this one " + identity + ", shard " +
+                        shard + "): choose another output or remove it");
+    }
+    // Variants finished after the last checkpoint of the interrupted run.
+    if (fs::exists(journal_path)) {
+      Checkpoint(o.output, journal_path);
+      c = ReadSweepFile(o.output);
+    }
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (c.status_code[i] != kVariantPending) {
+        done[i] = true;
+        ++progress.resumed;
+        if (c.status_code[i] != kVariantCompleted) ++progress.failed;
+      }
+    }
+  } else {
+    SweepHeader h;
+    h.name = spec.name;
+    h.description = spec.description;
+    h.design = DesignKindName(spec.design);
+    h.spec_toml = spec.text;
+    h.base_config_toml = base.ToToml();
+    h.identity = identity;
+    h.shard = shard;
+    h.provenance_text = ProvenanceText(UtcNow());
+    for (const Factor& f : spec.factors) h.factor_names.push_back(f.path);
+    h.factors = rows;
+    h.layout = layout;
+    const std::string tmp = o.output + ".checkpoint";
+    CreateSweepFile(tmp, h);
+    SyncFile(tmp);
+    fs::rename(tmp, o.output);
+    SyncDirectoryOf(o.output);
+  }
+  std::vector<std::uint64_t> pending;
+  for (std::uint64_t i = 0; i < rows.size(); ++i) {
+    if (!InShard(i, o.shard_index, o.shard_count)) continue;
+    ++progress.total;
+    if (!done[i]) pending.push_back(i);
+  }
+  progress.done = progress.resumed;
+
+  // Workers -> bounded queue -> the writer (journal, checkpoints, progress).
+  const int threads = o.threads > 0 ? o.threads : oneapi::tbb::info::default_concurrency();
+  oneapi::tbb::concurrent_bounded_queue<std::optional<std::string>> queue;
+  queue.set_capacity(2 * threads);
+  Journal journal(journal_path);
+  const auto start = std::chrono::steady_clock::now();
+  auto seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  std::exception_ptr writer_error;
+  std::atomic<bool> writer_failed{false};
+  std::thread writer([&] {
+    double last_checkpoint = 0.0;
+    std::uint64_t file_bytes = fs::file_size(o.output);
+    std::uint64_t new_done = 0;
+    for (;;) {
+      std::optional<std::string> item;
+      queue.pop(item);
+      if (!item) break;
+      if (writer_failed) continue;  // drain so workers never block
+      try {
+        const std::optional<VariantRecord> r = DeserializeRecord(*item);
+        journal.Append(*item);
+        ++progress.done;
+        ++new_done;
+        if (r && r->status_code != kVariantCompleted) ++progress.failed;
+        progress.elapsed_s = seconds();
+        progress.rate_per_s = new_done / std::max(progress.elapsed_s, 1e-9);
+        // Checkpoint on time, or when the journal reaches a quarter of the file: copying the
+        // file costs O(file), so this keeps the total copying linear in the sweep's size.
+        if (progress.elapsed_s - last_checkpoint >= o.checkpoint_interval_s ||
+            journal.bytes() >= std::max<std::uint64_t>(1 << 20, file_bytes / 4)) {
+          Checkpoint(o.output, journal.path());
+          journal.Clear();
+          file_bytes = fs::file_size(o.output);
+          last_checkpoint = progress.elapsed_s;
+        }
+        if (o.progress) o.progress(progress);
+      } catch (...) {
+        writer_error = std::current_exception();
+        writer_failed = true;
+      }
+    }
+  });
+
+  bool interrupted = false;
+  {
+    oneapi::tbb::task_arena arena(threads);
+    arena.execute([&] {
+      oneapi::tbb::parallel_for(
+          oneapi::tbb::blocked_range<size_t>(0, pending.size(), 1),
+          [&](const oneapi::tbb::blocked_range<size_t>& range) {
+            for (size_t p = range.begin(); p != range.end(); ++p) {
+              if ((o.stop && o.stop->load()) || writer_failed) return;
+              const std::uint64_t i = pending[p];
+              const VariantRecord r = RunVariant(i, spec.VariantConfig(base, rows[i]), layout);
+              queue.push(SerializeRecord(r));
+            }
+          },
+          oneapi::tbb::simple_partitioner());
+    });
+  }
+  queue.push(std::nullopt);
+  writer.join();
+  if (writer_error) std::rethrow_exception(writer_error);
+  interrupted = progress.done < progress.total;
+  Checkpoint(o.output, journal.path());
+  journal.Clear();
+  fs::remove(journal.path());
+  progress.elapsed_s = seconds();
+  return {progress, interrupted};
+}
+
+void MergeSweepFiles(const std::vector<std::string>& inputs, const std::string& output) {
+  if (inputs.empty()) throw ConfigError("genu merge: no input files");
+  std::vector<SweepContents> shards;
+  for (const std::string& in : inputs) {
+    if (!IsSweepFile(in)) throw ConfigError(in + ": not a genu sweep file");
+    shards.push_back(ReadSweepFile(in));
+    if (shards.back().header.identity != shards.front().header.identity) {
+      throw ConfigError(in + ": belongs to another sweep than " + inputs.front() + " (identity " +
+                        shards.back().header.identity + " vs " + shards.front().header.identity +
+                        ")");
+    }
+  }
+  SweepHeader h = shards.front().header;
+  h.shard = "0/1";
+  const std::string tmp = output + ".checkpoint";
+  CreateSweepFile(tmp, h);
+  std::vector<bool> taken(h.factors.size(), false);
+  for (size_t s = 0; s < shards.size(); ++s) {
+    std::vector<VariantRecord> batch;
+    for (size_t i = 0; i < taken.size(); ++i) {
+      if (shards[s].status_code[i] == kVariantPending || taken[i]) continue;
+      taken[i] = true;
+      batch.push_back(ReadVariantRecord(inputs[s], i));
+      if (batch.size() == 64) {
+        WriteRecords(tmp, batch);
+        batch.clear();
+      }
+    }
+    WriteRecords(tmp, batch);
+  }
+  SyncFile(tmp);
+  fs::rename(tmp, output);
+  SyncDirectoryOf(output);
+}
+
+}  // namespace genu

@@ -1,0 +1,111 @@
+// SIGKILL at several moments, then the same command again: the file stays readable, no
+// finished variant is lost or run twice, and the result equals an uninterrupted run.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "sweep/record.h"
+#include "sweep/sweep_file.h"
+
+namespace genu {
+namespace {
+
+constexpr const char* kSpec = R"(
+[sweep]
+name = "kill"
+design = "full_factorial"
+output = "outcomes"
+[sweep.set]
+"activity.end_flexion_deg" = 6.0
+"activity.duration_s" = 0.15
+"activity.blend_s" = 0.05
+[sweep.factors."implant.placement.tibial_slope_deg"]
+values = [2.0, 4.0, 6.0]
+[sweep.factors."implant.placement.femoral_rotation_deg"]
+values = [-3.0, 0.0, 3.0]
+)";
+
+pid_t StartSweep(const std::string& spec, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(GENU_BINARY, GENU_BINARY, "sweep", spec.c_str(), "-o", out.c_str(), "--threads", "2",
+          "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+TEST(SweepKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "genu_sweep_kill";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string spec = (dir / "kill.toml").string();
+  std::ofstream(spec) << kSpec;
+  const std::string ref = (dir / "ref.h5").string(), out = (dir / "killed.h5").string();
+  ASSERT_EQ(Wait(StartSweep(spec, ref)), 0);
+
+  // Kill moments (ms) spread over a run, including very early and mid-checkpoint ones.
+  int kills = 0;
+  for (int ms : {40, 300, 900, 1500, 2600}) {
+    const pid_t pid = StartSweep(spec, out);
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    if (kill(pid, SIGKILL) == 0) ++kills;
+    Wait(pid);
+    if (fs::exists(out)) {
+      EXPECT_NO_THROW(ReadSweepFile(out)) << "unreadable after a kill at " << ms << " ms";
+    }
+  }
+  EXPECT_GE(kills, 3);
+  ASSERT_EQ(Wait(StartSweep(spec, out)), 0);
+  EXPECT_FALSE(fs::exists(out + ".journal"));
+
+  const SweepContents a = ReadSweepFile(ref), b = ReadSweepFile(out);
+  EXPECT_EQ(a.status_code, b.status_code);
+  const auto& names = a.header.layout.outcome_names;
+  for (size_t i = 0; i < a.outcomes.size(); ++i) {
+    for (size_t j = 0; j < names.size(); ++j) {
+      if (names[j] == "wall_time_s") continue;
+      const double x = a.outcomes[i][j], y = b.outcomes[i][j];
+      EXPECT_TRUE(std::memcmp(&x, &y, sizeof x) == 0) << names[j] << " variant " << i;
+    }
+  }
+}
+
+TEST(SweepKill, SigintFinishesCleanlyAndSaysHowToResume) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "genu_sweep_sigint";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string spec = (dir / "kill.toml").string();
+  std::ofstream(spec) << kSpec;
+  const std::string out = (dir / "int.h5").string();
+  const pid_t pid = StartSweep(spec, out);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  kill(pid, SIGINT);
+  const int rc = Wait(pid);
+  EXPECT_TRUE(rc == 130 || rc == 0) << rc;  // 0 when it had already finished
+  EXPECT_FALSE(fs::exists(out + ".journal"));
+  const SweepContents c = ReadSweepFile(out);
+  ASSERT_EQ(c.status_code.size(), 9u);
+  ASSERT_EQ(Wait(StartSweep(spec, out)), 0);
+  const SweepContents d = ReadSweepFile(out);
+  EXPECT_EQ(std::count(d.status_code.begin(), d.status_code.end(), kVariantPending), 0);
+}
+
+}  // namespace
+}  // namespace genu
