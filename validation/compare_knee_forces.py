@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Predicted against measured tibiofemoral force for one measured-motion run.
 
-Reads the channels CSV that `genu report` writes (trial_time_s, tf_total_force_N,
-tf_medial_force_N, tf_lateral_force_N), and a Grand Challenge knee_forces.csv (total_N,
+Reads the channels CSV that `genu report` writes (trial_time_s, flexion_deg,
+flexion_desired_deg, tf_total_force_N, tf_medial_force_N, tf_lateral_force_N), and a Grand Challenge knee_forces.csv (total_N,
 medial_N, lateral_N on the same clock), interpolates the measurement linearly at the
 simulated samples, and prints the RMS error, the peak error (predicted peak minus measured
 peak) and the largest instantaneous error of the total, medial and lateral force, in body
-weights. With --plot it writes an overlay plot (PNG and SVG, gnuplot) and its data file.
+weights, and how closely the simulated knee flexion tracked the measured one. With --plot it writes an overlay plot (PNG and SVG, gnuplot) and its data file.
 
   validation/compare_knee_forces.py CHANNELS_CSV KNEE_FORCES_CSV --body-weight-n 654.3 \
       --name 2legsquat1 --plot out/validation
@@ -56,6 +56,9 @@ def main():
              ("medial", "tf_medial_force_N", "medial_N"),
              ("lateral", "tf_lateral_force_N", "lateral_N")]
     print(f"{a.name}: {len(t)} samples, trial time {t[0]:.3f}-{t[-1]:.3f} s, BW {bw:.1f} N")
+    track = [x - y for x, y in zip(sim["flexion_deg"], sim["flexion_desired_deg"])]
+    print(f"flexion tracking: RMS {math.sqrt(sum(e * e for e in track) / len(track)):.2f} deg, "
+          f"max {max(abs(e) for e in track):.2f} deg")
     print(f"{'force':8} {'RMS error':>10} {'peak pred':>10} {'peak meas':>10} "
           f"{'peak err':>9} {'max |err|':>10}   (BW)")
     series = {}
