@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -1383,7 +1384,7 @@ OsimImport ImportOsim(const std::string& osim_path, const OsimImportOptions& opt
   // tray's origin, and the tray's orientation becomes the placement angles. The subject is then
   // imported again in these frames. The trochlea's fit degree is raised to the template's
   // maximum when the default does not fit.
-  static int scratch_count = 0;
+  static std::atomic<int> scratch_count{0};
   const fs::path scratch =
       fs::temp_directory_path() /
       ("genu_import_osim_" + std::to_string(getpid()) + "_" + std::to_string(scratch_count++));
