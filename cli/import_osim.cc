@@ -41,9 +41,10 @@ int ImportOsimCommand(const ImportOsimOptions& o) {
   const std::filesystem::path dir(o.out_dir);
   std::cout << "genu import-osim: " << imported.model_name << ": " << imported.ligaments.size()
             << " ligament bundles, " << imported.meshes.size() << " meshes, "
-            << imported.unsupported.size() << " elements not represented or approximated\n"
-            << "  " << (dir / "subject.toml").string() << "\n  " << (dir / "implant.toml").string()
-            << "\n  " << (dir / "run.toml").string() << "  (genu simulate "
+            << imported.unsupported.size() << " elements not represented or approximated\n";
+  std::cout << "  " << (dir / "subject.toml").string() << "\n";
+  if (!imported.implant_toml.empty()) std::cout << "  " << (dir / "implant.toml").string() << "\n";
+  std::cout << "  " << (dir / "run.toml").string() << "  (genu simulate "
             << (dir / "run.toml").string() << ")\n  " << (dir / "import_report.txt").string()
             << "\n";
   return kExitOk;

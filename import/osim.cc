@@ -1305,13 +1305,20 @@ class Importer {
        << "\ntibial_rotation_deg = " << Num(fit_.rotation_deg)
        << "\nfemoral_rotation_deg = 0.0\npatellar_height_mm = 0.0\n";
     out_.implant_toml = im.str();
+    const bool implant = !femur_mesh_.empty() && has_insert_ && !patella_mesh_.empty();
+    if (!implant) {
+      out_.implant_toml.clear();
+      Unsupported(
+          "implant: the model lacks a femoral, tibial or patellar Smith2018ContactMesh; no "
+          "implant.toml is written and run.toml uses genu's default parametric implant");
+    }
 
     std::ostringstream run;
     run << "# Run file for " << out_.model_name
         << " (genu import-osim): the subject (subject.toml) and the implant\n"
         << "# (implant.toml) in one configuration, over the default activity and solver settings.\n"
         << "#   genu simulate run.toml -o " << out_.model_name << ".h5\n\n";
-    run << out_.subject_toml << "\n" << out_.implant_toml;
+    run << out_.subject_toml << (implant ? "\n" + out_.implant_toml : std::string());
     out_.run_toml = run.str();
 
     std::ostringstream r;
@@ -1454,7 +1461,7 @@ void WriteOsimImport(const OsimImport& imported, const std::string& out_dir) {
     if (!out) throw std::runtime_error((dir / name).string() + ": cannot write");
   };
   write("subject.toml", imported.subject_toml);
-  write("implant.toml", imported.implant_toml);
+  if (!imported.implant_toml.empty()) write("implant.toml", imported.implant_toml);
   write("run.toml", imported.run_toml);
   write("import_report.txt", imported.report);
   for (const auto& [name, mesh] : imported.meshes)

@@ -57,6 +57,17 @@ TEST(OsimImport, MissingKneeBodyListsTheBodies) {
   EXPECT_NE(e.find("no body \"femur_r\" (bodies: pelvis)"), std::string::npos) << e;
 }
 
+TEST(OsimImport, LeftKneeIsNotImportedYet) {
+  OsimImportOptions options;
+  options.side = "l";
+  try {
+    ImportOsim("/any/model.osim", options);
+    FAIL() << "imported a left knee";
+  } catch (const OsimError& e) {
+    EXPECT_NE(std::string(e.what()).find("only the right knee"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OsimImport, BadNumberNamesTheElement) {
   const std::string path = WriteModel(
       "badmass",
@@ -182,8 +193,12 @@ TEST(OsimImport, SmallKneeByHand) {
       1e-9);
   EXPECT_EQ(c.String("subject.reference_pose.source"), "given");
   EXPECT_NEAR(c.Vector3("subject.reference_pose.knee_angles_deg").x(), 90.0, 1e-9);
-  // No contact meshes: listed nowhere as built, the frames stay the joint frames.
+  // No contact meshes: no implant file, the run file on the default implant, the frames the
+  // joint frames.
   EXPECT_TRUE(im.meshes.empty());
+  EXPECT_TRUE(im.implant_toml.empty());
+  EXPECT_FALSE(fs::exists(dir / "implant.toml"));
+  EXPECT_EQ(im.run_toml.find("[implant"), std::string::npos);
   EXPECT_TRUE(im.R_JointGenu[kFemur].isIdentity(0.0));
 }
 
