@@ -928,13 +928,12 @@ class Importer {
         pts.push_back(Point(doc_.Text(p, "socket_parent_frame"), doc_.Vector3(p, "location"), p));
       }
       if (!group) {
-        bool knee_crossing = false;
         bool femur = false, shank = false;
         for (const GenuPoint& g : pts) {
           femur = femur || g.body == kFemur || g.body == kPelvis;
           shank = shank || g.body == kTibia || g.body == kPatella || g.body == kFoot;
         }
-        knee_crossing = femur && shank;
+        const bool knee_crossing = femur && shank;
         if (this_side || knee_crossing) {
           Unsupported("muscle " + name + " (" + type + ")" +
                       (knee_crossing ? ", crosses the knee," : "") +
@@ -1196,10 +1195,18 @@ class Importer {
     int markers = static_cast<int>(Children(doc_.model(), "MarkerSet", "objects").size());
     if (markers)
       Unsupported("markers: " + std::to_string(markers) + " not mapped (genu has no markers)");
-    // Joints beyond the chain genu poses: their coordinates are held at the default values.
+    // Joints: genu's own chain replaces the hip, knee, patellofemoral and ankle joints; every
+    // other joint is held at its default coordinates, which place the composed segments.
+    std::string held;
     for (const auto& [n, j] : skeleton_.joints()) {
-      (void)j;
       joints_seen_.push_back(n);
+      const bool chain = (j.child_body == femur_) || (j.child_body == tibia_) ||
+                         (j.child_body == patella_) || (j.child_body == talus_);
+      if (!chain) held += (held.empty() ? "" : ", ") + n;
+    }
+    if (!held.empty()) {
+      Unsupported(
+          "joints held at their default coordinates (bodies composed or not represented): " + held);
     }
   }
 
