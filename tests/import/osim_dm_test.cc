@@ -16,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "engine/config.h"
 #include "engine/kinematics.h"
@@ -159,6 +160,48 @@ TEST(OsimImport, LigamentLengthsAtTheDefaultPoseMatchTheIndependentReference) {
     }
     EXPECT_EQ(wrapped, 8 + 20 + 15 + 10);  // pCAP, MCLs, lPFL, pMC
     EXPECT_LT(worst_mm, 1e-6);             // in fact the same to round-off
+  }
+}
+
+// The reference script's composed foot and head-arms-trunk: name -> (mass, COM, inertia diagonal).
+std::map<std::string, std::vector<double>> ReferenceSegments(const std::string& osim) {
+  const std::string command = std::string(GENU_PYTHON) + " " + GENU_SOURCE_DIR +
+                              "/tests/import/osim_reference.py '" + osim + "' --segments";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::map<std::string, std::vector<double>> out;
+  if (pipe == nullptr) return out;
+  std::string text;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) text.append(buffer, n);
+  if (pclose(pipe) != 0) return {};
+  std::istringstream lines(text);
+  std::string name;
+  while (lines >> name) {
+    std::vector<double> v(7);
+    for (double& x : v) lines >> x;
+    out[name] = v;
+  }
+  return out;
+}
+
+TEST(OsimImport, ComposedSegmentsMatchTheIndependentReference) {
+  SKIP_WITHOUT_DM();
+  if (!PythonWithNumpy()) GTEST_SKIP() << "GENU_PYTHON ('" << GENU_PYTHON << "') lacks numpy";
+  const std::map<std::string, std::vector<double>> ref = ReferenceSegments(DmModel());
+  ASSERT_EQ(ref.size(), 2u) << "the reference script failed";
+  const Model& m = Dm().model;
+  // The foot (talus + calcaneus + toes) in the talus frame; the pelvis segment carries half the
+  // head-arms-trunk mass with the whole's COM and radii, in the pelvis frame at the hip centre.
+  const std::pair<int, const char*> segments[] = {{kFoot, "foot"}, {kPelvis, "hat"}};
+  for (const auto& [body, name] : segments) {
+    const std::vector<double>& r = ref.at(name);
+    const double share = body == kPelvis ? 0.5 : 1.0;
+    EXPECT_NEAR(m.bodies[body].mass_kg, share * r[0], 1e-9) << name;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(m.bodies[body].p_BoBcm_B[i], r[1 + i], 1e-9) << name << " COM " << i;
+      EXPECT_NEAR(m.bodies[body].inertia_Bcm_B(i, i), share * r[4 + i], 1e-9)
+          << name << " inertia " << i;
+    }
   }
 }
 

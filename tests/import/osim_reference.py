@@ -12,7 +12,12 @@ path around the object: a polyline relaxed by repeated midpoint averaging with t
 fall inside pushed back onto the surface). With --wraps it also names the wrap objects a
 straight segment crosses at that pose.
 
-Usage: osim_reference.py MODEL.osim [--wraps]
+With --segments it prints instead, for the composed foot (talus_r, calcn_r, toes_r, in the talus
+frame) and head-arms-trunk (the pelvis and every body above it but the legs, in the pelvis frame
+moved to the right hip centre): "name mass_kg com_x com_y com_z Ixx Iyy Izz" (m, kg m^2 about the
+composite's COM).
+
+Usage: osim_reference.py MODEL.osim [--wraps | --segments]
 """
 import sys
 import xml.etree.ElementTree as ET
@@ -193,8 +198,46 @@ def around(model, body, w, a, b, n=60, iterations=3000):
     return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
 
 
+def composite(model, names, R_gf, p_gf):
+    """Mass, COM and inertia (about the COM) of bodies, in the frame (R_gf, p_gf) of ground."""
+    mass, first = 0.0, np.zeros(3)
+    parts = []
+    for body in model.model.find("BodySet/objects"):
+        if body.get("name") not in names:
+            continue
+        m = float(body.findtext("mass"))
+        c = numbers(body.findtext("mass_center"))
+        i = numbers(body.findtext("inertia"))
+        I = np.array([[i[0], i[3], i[4]], [i[3], i[1], i[5]], [i[4], i[5], i[2]]])
+        R_gb, p_gb = model.pose(body.get("name"))
+        R = R_gf.T @ R_gb
+        parts.append((m, R_gf.T @ (R_gb @ c + p_gb - p_gf), R @ I @ R.T))
+        mass += m
+    com = sum(m * c for m, c, _ in parts) / mass
+    inertia = sum(I + m * (np.dot(c - com, c - com) * np.eye(3) - np.outer(c - com, c - com))
+                  for m, c, I in parts)
+    return mass, com, inertia
+
+
+def print_segments(model):
+    R_t, p_t = model.pose("talus_r")
+    foot = composite(model, {"talus_r", "calcn_r", "toes_r"}, R_t, p_t)
+    hip = model.joint_of["femur_r"]
+    R_p, p_p = model.pose("pelvis")
+    R_hf, p_hf = model.frame_in_body(hip[1])  # the hip's frame on the pelvis
+    legs = {"femur_r", "tibia_r", "patella_r", "talus_r", "calcn_r", "toes_r",
+            "femur_l", "tibia_l", "patella_l", "talus_l", "calcn_l", "toes_l"}
+    hat_names = {b.get("name") for b in model.model.find("BodySet/objects")} - legs
+    hat = composite(model, hat_names, R_p @ R_hf, R_p @ p_hf + p_p)
+    for name, (m, c, I) in (("foot", foot), ("hat", hat)):
+        print("%s %.12f %.12f %.12f %.12f %.12f %.12f %.12f" % (name, m, *c, *np.diag(I)))
+
+
 def main():
     model = Model(sys.argv[1])
+    if "--segments" in sys.argv[2:]:
+        print_segments(model)
+        return
     show_wraps = "--wraps" in sys.argv[2:]
     all_wraps = model.wrap_objects()
     wraps = all_wraps
