@@ -9,6 +9,7 @@ add_executable(genu
   report.cc
   run_config.cc
   simulate.cc
+  summarize.cc
   sweep.cc
 )
 target_link_libraries(genu PRIVATE genu_calibrate genu_sweep genu_results genu_import genu_engine CLI11::CLI11)

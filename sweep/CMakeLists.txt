@@ -1,5 +1,6 @@
 # sweep: many variants in parallel with oneTBB, streamed to one HDF5 file.
 add_library(genu_sweep
+  analysis.cc
   designs.cc
   journal.cc
   parallel.cc

@@ -254,6 +254,12 @@ SweepContents ReadSweepFile(const std::string& path) {
   h.layout.channel_names = ReadStrings(g.id(), "channel_order");
   if (h5::Exists(g.id(), "activity_pct_axis")) {
     h.layout.channel_points = static_cast<int>(h5::ReadChannel(g.id(), "activity_pct_axis").size());
+    Handle c = h5::OpenGroup(g.id(), "channels", false);
+    for (const std::string& name : h.layout.channel_names) {
+      Handle set(H5Dopen2(c.id(), name.c_str(), H5P_DEFAULT));
+      h.layout.channel_units.push_back(h5::ReadStringAttribute(set.id(), "units"));
+      h.layout.channel_descriptions.push_back(h5::ReadStringAttribute(set.id(), "description"));
+    }
   }
   {
     Handle set(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));

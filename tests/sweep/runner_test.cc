@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "sweep/sweep_file.h"
@@ -40,9 +43,9 @@ std::string TempPath(const std::string& name) {
   return p;
 }
 
-SweepSummary Run(const std::string& out, int threads, int shard = 0, int shards = 1,
-                 const std::atomic<bool>* stop = nullptr,
-                 std::function<void(const SweepProgress&)> progress = {}) {
+SweepSummary RunSmall(const std::string& out, int threads, int shard = 0, int shards = 1,
+                      const std::atomic<bool>* stop = nullptr,
+                      std::function<void(const SweepProgress&)> progress = {}) {
   SweepOptions o;
   o.output = out;
   o.threads = threads;
@@ -81,15 +84,15 @@ void ExpectSameResults(const std::string& a, const std::string& b) {
 
 TEST(SweepRunner, OutcomesAreBitIdenticalWithOneAndTwoThreads) {
   const std::string one = TempPath("one.h5"), two = TempPath("two.h5");
-  EXPECT_FALSE(Run(one, 1).interrupted);
-  EXPECT_FALSE(Run(two, 2).interrupted);
+  EXPECT_FALSE(RunSmall(one, 1).interrupted);
+  EXPECT_FALSE(RunSmall(two, 2).interrupted);
   ExpectSameResults(one, two);
   EXPECT_FALSE(std::filesystem::exists(one + ".journal"));
 }
 
 TEST(SweepRunner, AFailingVariantIsRecordedWithItsReasonAndTheSweepGoesOn) {
   const std::string out = TempPath("failures.h5");
-  const SweepSummary s = Run(out, 2);
+  const SweepSummary s = RunSmall(out, 2);
   EXPECT_EQ(s.progress.done, 4u);
   EXPECT_EQ(s.progress.failed, 2u);
   const SweepContents c = ReadSweepFile(out);
@@ -108,10 +111,10 @@ TEST(SweepRunner, AFailingVariantIsRecordedWithItsReasonAndTheSweepGoesOn) {
 
 TEST(SweepRunner, AnInterruptedSweepResumesWithoutLosingOrRepeatingAVariant) {
   const std::string ref = TempPath("ref.h5"), out = TempPath("resumed.h5");
-  Run(ref, 1);
+  RunSmall(ref, 1);
   std::atomic<bool> stop{false};
   const SweepSummary first =
-      Run(out, 1, 0, 1, &stop, [&](const SweepProgress& p) { stop = p.done >= 1; });
+      RunSmall(out, 1, 0, 1, &stop, [&](const SweepProgress& p) { stop = p.done >= 1; });
   EXPECT_TRUE(first.interrupted);
   EXPECT_LT(first.progress.done, 4u);
   const SweepContents partial = ReadSweepFile(out);  // readable, with what finished
@@ -119,7 +122,7 @@ TEST(SweepRunner, AnInterruptedSweepResumesWithoutLosingOrRepeatingAVariant) {
             static_cast<long>(4 - first.progress.done));
   std::uint64_t ran_again = 0;
   const SweepSummary second =
-      Run(out, 2, 0, 1, nullptr, [&](const SweepProgress&) { ++ran_again; });
+      RunSmall(out, 2, 0, 1, nullptr, [&](const SweepProgress&) { ++ran_again; });
   EXPECT_FALSE(second.interrupted);
   EXPECT_EQ(second.progress.resumed, first.progress.done);
   EXPECT_EQ(ran_again, 4 - first.progress.done);
@@ -129,9 +132,9 @@ TEST(SweepRunner, AnInterruptedSweepResumesWithoutLosingOrRepeatingAVariant) {
 TEST(SweepRunner, ShardsMergedEqualOneRun) {
   const std::string ref = TempPath("single.h5"), a = TempPath("shard0.h5"),
                     b = TempPath("shard1.h5"), merged = TempPath("merged.h5");
-  Run(ref, 2);
-  EXPECT_EQ(Run(a, 1, 0, 2).progress.total, 2u);
-  EXPECT_EQ(Run(b, 1, 1, 2).progress.total, 2u);
+  RunSmall(ref, 2);
+  EXPECT_EQ(RunSmall(a, 1, 0, 2).progress.total, 2u);
+  EXPECT_EQ(RunSmall(b, 1, 1, 2).progress.total, 2u);
   MergeSweepFiles({a, b}, merged);
   ExpectSameResults(ref, merged);
   EXPECT_EQ(ReadSweepFile(merged).header.shard, "0/1");
@@ -139,9 +142,9 @@ TEST(SweepRunner, ShardsMergedEqualOneRun) {
 
 TEST(SweepRunner, AFileOfAnotherSweepIsNotOverwritten) {
   const std::string out = TempPath("other.h5");
-  Run(out, 2, 0, 2);
+  RunSmall(out, 2, 0, 2);
   try {
-    Run(out, 2, 1, 2);
+    RunSmall(out, 2, 1, 2);
     FAIL() << "expected a ConfigError";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("holds another sweep"), std::string::npos) << e.what();
@@ -199,11 +202,11 @@ range = [-4.0, 4.0]
                                         "map.toml", "");
   const auto rows = spec.Variants();
   ASSERT_EQ(rows.size(), 10u);
-  for (const auto& r : rows) {
-    EXPECT_GE(r[0], 0.0);
-    EXPECT_LT(r[0], 8.0);
-    EXPECT_GE(r[1], -4.0);
-    EXPECT_LT(r[1], 4.0);
+  for (const auto& r : rows) {  // factors in path order: patellar height, then slope
+    EXPECT_GE(r[0], -4.0);
+    EXPECT_LT(r[0], 4.0);
+    EXPECT_GE(r[1], 0.0);
+    EXPECT_LT(r[1], 8.0);
   }
   const SweepSpec f = LoadSweepSpec("data/sweeps/pcr_placement.toml");  // the embedded example
   const auto grid = f.Variants();
