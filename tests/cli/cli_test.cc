@@ -359,6 +359,26 @@ TEST(CliImportOsim, WritesSubjectImplantRunFileAndListsWhatItDoesNotRepresent) {
   }
 }
 
+TEST(CliImportOsim, MatchWrappedStrainKeepsTheWrappedPathsStrain) {
+  const std::string model = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc6-dm/DM.osim";
+  if (std::FILE* f = std::fopen(model.c_str(), "r")) {
+    std::fclose(f);
+  } else {
+    GTEST_SKIP() << model << " is absent";
+  }
+  const std::string dir = "/tmp/genu_cli_test_import_osim_strain";
+  const CommandResult r = Genu("import-osim " + model + " -o " + dir + " --match-wrapped-strain");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("MCLs1: wrap objects not modelled, straight line: Med_Lig_r (in contact"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("genu's bundle keeps that strain"), std::string::npos) << r.output;
+  std::ifstream in(dir + "/import_report.txt");
+  std::stringstream report;
+  report << in.rdbuf();
+  EXPECT_NE(report.str().find("kept by genu's straight bundle"), std::string::npos);
+}
+
 TEST(CliImportOsim, MissingOrMalformedModelIsBadInput) {
   EXPECT_EQ(Genu("import-osim /nonexistent.osim -o /tmp/genu_cli_test_x").exit_code, 2);
   const std::string path = WriteTemp("broken.osim", "<OpenSimDocument><Model name=\"x\">");
