@@ -3,6 +3,7 @@ add_executable(genu
   main.cc
   config_commands.cc
   export_geometry.cc
+  import_grand_challenge.cc
   import_osim.cc
   info.cc
   outcomes.cc

@@ -15,6 +15,8 @@ void RegisterSweep(CLI::App& app);           // cli/sweep.cc: sweep, merge
 void RegisterSummarize(CLI::App& app);       // cli/summarize.cc
 void RegisterImportOsim(CLI::App& app);      // cli/import_osim.cc
 
+void RegisterImportGrandChallenge(CLI::App& app);  // cli/import_grand_challenge.cc
+
 // The exit code set by the subcommand that ran.
 int ExitCode();
 void SetExitCode(int code);

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   genu::cli::RegisterSweep(app);
   genu::cli::RegisterSummarize(app);
   genu::cli::RegisterImportOsim(app);
+  genu::cli::RegisterImportGrandChallenge(app);
   genu::cli::RegisterInfo(app);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,7 @@
 # import: readers of other tools' subject and implant data (MeshLab picked points, the Grand
 # Challenge data sets, OpenSim models) that write genu configuration files.
 add_library(genu_import
+  grand_challenge.cc
   osim.cc
   picked_points.cc
 )

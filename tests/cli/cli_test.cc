@@ -52,7 +52,7 @@ TEST(Cli, EverySubcommandHasHelp) {
   EXPECT_EQ(root.exit_code, 0);
   EXPECT_NE(root.output.find("Exit codes"), std::string::npos) << root.output;
   for (const char* sub : {"simulate", "config", "check", "outcomes", "report", "export-geometry",
-                          "import-osim", "info"}) {
+                          "import-osim", "import-grand-challenge", "info"}) {
     EXPECT_NE(root.output.find(sub), std::string::npos) << sub;
     const CommandResult r = Genu(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
@@ -386,6 +386,30 @@ TEST(CliImportOsim, MissingOrMalformedModelIsBadInput) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("genu import-osim: bad input: " + path + ": malformed XML"),
             std::string::npos)
+      << r.output;
+}
+
+// genu import-grand-challenge on subject JW of the 4th Grand Challenge (shared data), end to end.
+TEST(CliImportGrandChallenge, WritesSubjectImplantAndARunFileThatChecks) {
+  const std::string data = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc4-jw";
+  if (std::FILE* f = std::fopen((data + "/landmarks/tibia_ligaments.pp").c_str(), "r")) {
+    std::fclose(f);
+  } else {
+    GTEST_SKIP() << data << " is absent";
+  }
+  const std::string dir = "/tmp/genu_cli_test_import_gc";
+  const CommandResult r = Genu("import-grand-challenge " + data + " -o " + dir);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("15 ligament bundles from the landmarks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trochlea fit (degree 10): RMS"), std::string::npos) << r.output;
+  const CommandResult check = Genu("check " + dir + "/run.toml");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
+TEST(CliImportGrandChallenge, MissingDataSetIsBadInput) {
+  const CommandResult r = Genu("import-grand-challenge /tmp -o /tmp/genu_cli_test_gc_x");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/tmp/implant/contact/femoral_component.stl: missing"), std::string::npos)
       << r.output;
 }
 

@@ -1,0 +1,59 @@
+// Grand Challenge data set of subject JW (4th Grand Challenge Competition to Predict In Vivo
+// Knee Loads; Fregly et al., J Orthop Res 30:503-513, 2012) => genu subject + mesh implant
+// configuration (TOML) and a run file that uses them.
+//
+// Reads DIR/implant/contact/*.stl (the articulating surfaces), DIR/implant/full/tibial_insert.stl
+// (the tray plane) and DIR/landmarks/*.pp (MeshLab picked points, metres). The data's frame is
+// the subject's CT at full extension, +X posterior, +Y superior, +Z medial for this right knee;
+// genu's axes are X anterior, Y superior, Z lateral (docs/frames.md), so p_genu = (-x, y, -z)
+// (implant.file_axes = "-x +y -z"). Each body's points are then expressed in the frame the mesh
+// implant derives from its component (engine/implant_mesh.h): femur and fibula/tibia/patella
+// landmarks in F, T (= I at neutral placement) and P. Landmarks the data lack come from the
+// reference subject (data/subjects/reference.toml) scaled by height; every choice is in
+// docs/jw_subject.md.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "engine/implant_mesh.h"
+
+namespace genu {
+
+struct GrandChallengeOptions {
+  double body_mass_kg = 66.7;  // JW (shared/data/README.md)
+  double height_m = 1.68;
+};
+
+// A ligament bundle built from a landmark pair, in genu body frames (m).
+struct ImportedBundle {
+  std::string name;      // genu bundle name, e.g. "pcl_al"
+  std::string landmark;  // the picked-point name, e.g. "aPCL"
+  std::string origin_body, insertion_body;
+  Eigen::Vector3d origin, insertion;  // in their bodies' frames, m
+  double stiffness_N_per_mm = 0.0;
+  double reference_pose_strain = 0.0;
+};
+
+struct GrandChallengeImport {
+  std::string subject_toml, implant_toml, run_toml, report;
+  MeshImplant implant;
+  std::vector<ImportedBundle> bundles;
+  Eigen::Vector3d p_ToFo_T = Eigen::Vector3d::Zero();  // femur origin in T, reference pose, m
+  Eigen::Vector3d p_FoPo_F = Eigen::Vector3d::Zero();  // patella origin in F, reference pose, m
+  double patellar_ligament_length_m = 0.0;             // mean of the two halves, reference pose
+};
+
+// Throws std::runtime_error naming the file for missing or malformed input, and when the
+// converted landmarks fail the anatomical checks (tibial ends below femoral ends, PCL tibial
+// attachments posterior, MCL medial and LCL lateral).
+GrandChallengeImport ImportGrandChallenge(const std::string& dir,
+                                          const GrandChallengeOptions& options = {});
+
+// Writes subject.toml, implant.toml, run.toml and import_report.txt into out_dir (created if
+// needed); throws std::runtime_error naming a file that cannot be written.
+void WriteGrandChallengeImport(const GrandChallengeImport& imported, const std::string& out_dir);
+
+}  // namespace genu

@@ -1,0 +1,144 @@
+#include "import/grand_challenge.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "engine/model_builder.h"
+#include "engine/settle.h"
+#include "engine/stl.h"
+#include "engine/workspace.h"
+
+namespace genu {
+namespace {
+
+constexpr double kMm = 1e-3;
+
+// The Grand Challenge JW data (../shared/data/gc4-jw, or $GENU_SHARED_DATA/gc4-jw), or "".
+std::string JwDir() {
+  const char* env = std::getenv("GENU_SHARED_DATA");
+  const std::filesystem::path root =
+      env ? std::filesystem::path(env)
+          : std::filesystem::path(GENU_SOURCE_DIR) / ".." / "shared" / "data";
+  const std::filesystem::path dir = root / "gc4-jw";
+  return std::filesystem::exists(dir / "landmarks") ? dir.lexically_normal().string() : "";
+}
+
+#define REQUIRE_JW()                                                                        \
+  if (JwDir().empty()) {                                                                    \
+    GTEST_SKIP() << "../shared/data/gc4-jw is absent (set GENU_SHARED_DATA to its parent)"; \
+  }
+
+const GrandChallengeImport& Jw() {
+  static const GrandChallengeImport imported = ImportGrandChallenge(JwDir());
+  return imported;
+}
+
+const ImportedBundle& Bundle(const std::string& name) {
+  for (const ImportedBundle& b : Jw().bundles) {
+    if (b.name == name) return b;
+  }
+  throw std::runtime_error("no bundle " + name);
+}
+
+TEST(GrandChallengeJw, FitResidualsAreWithinTheirTolerances) {
+  REQUIRE_JW();
+  const PcrImplantGeometry& g = Jw().implant.geometry;
+  // The tolerances the imported implant.toml states (insert 0.05 / 0.25 mm, trochlea 0.1 / 0.5).
+  EXPECT_LT(g.plateau_lateral_fit.rms_residual_m, 0.05 * kMm);
+  EXPECT_LT(g.plateau_medial_fit.rms_residual_m, 0.05 * kMm);
+  EXPECT_LT(g.plateau_lateral_fit.max_residual_m, 0.25 * kMm);
+  EXPECT_LT(g.plateau_medial_fit.max_residual_m, 0.25 * kMm);
+  EXPECT_LT(g.trochlea_fit.rms_residual_m, 0.1 * kMm);
+  EXPECT_LT(g.trochlea_fit.max_residual_m, 0.5 * kMm);
+  // A 6 mm polyethylene layer under the dwell points (the insert's lowest vertices sit 6.0 mm
+  // above its flat underside in the file).
+  EXPECT_NEAR(g.insert_thickness_m, 6.0 * kMm, 0.05 * kMm);
+}
+
+TEST(GrandChallengeJw, CtFrameConversionByHandForOneLandmark) {
+  REQUIRE_JW();
+  // tibia_ligaments.pp: aPCL at (0.0185957, -0.010394, -0.00157739) m, +X posterior, +Z medial.
+  // genu axes: (-18.5957, -10.394, +1.57739) mm; minus the insert origin (-6.09, 0, 0) mm.
+  const Eigen::Vector3d origin_I = Jw().implant.insert.p_GoXo_G;
+  const Eigen::Vector3d expected = Eigen::Vector3d(-18.5957, -10.394, 1.57739) * kMm - origin_I;
+  // To 0.02 mm: the tray plane tilts 0.03 deg from the CT's Y axis (a 0.01 mm turn at 20 mm).
+  EXPECT_LT((Bundle("pcl_al").insertion - expected).norm(), 0.02 * kMm);
+  EXPECT_NEAR(origin_I.x(), -6.09 * kMm, 0.01 * kMm);
+}
+
+TEST(GrandChallengeJw, ConvertedLandmarksMakeAnatomicalSense) {
+  REQUIRE_JW();
+  const Eigen::Vector3d p_ToFo_T = Jw().p_ToFo_T;
+  for (const ImportedBundle& b : Jw().bundles) {
+    if (b.origin_body != std::string("femur")) continue;
+    const Eigen::Vector3d femoral = p_ToFo_T + b.origin, tibial = b.insertion;
+    EXPECT_LT(tibial.y(), femoral.y()) << b.name << ": tibial end below the femoral one";
+    if (b.name.rfind("mcl", 0) == 0) EXPECT_LT(tibial.z(), 0.0) << b.name << " medial";
+    if (b.name.rfind("lcl", 0) == 0) EXPECT_GT(tibial.z(), 0.0) << b.name << " lateral";
+  }
+  for (const char* pcl : {"pcl_al", "pcl_pm"}) {
+    EXPECT_LT(Bundle(pcl).insertion.x(), -10 * kMm) << pcl << ": posterior on the tibia";
+    EXPECT_LT(Bundle(pcl).insertion.x(), (p_ToFo_T + Bundle(pcl).origin).x()) << pcl;
+  }
+  // Patellofemoral ligaments: lateral to the lateral epicondyle, medial to the medial one.
+  EXPECT_GT(Bundle("lpfl_middle").insertion.z(), 35 * kMm);
+  EXPECT_LT(Bundle("mpfl_middle").insertion.z(), -35 * kMm);
+  // Lengths at the reference pose within anatomical ranges: sMCL ~ 90-110 mm (LaPrade et al.
+  // 2007), LCL ~ 60-75 mm (LaPrade et al. 2003), PCL ~ 32-40 mm.
+  auto length = [&](const ImportedBundle& b) {
+    return (b.insertion - (p_ToFo_T + b.origin)).norm();
+  };
+  EXPECT_GT(length(Bundle("mcl_anterior")), 80 * kMm);
+  EXPECT_LT(length(Bundle("mcl_anterior")), 110 * kMm);
+  EXPECT_GT(length(Bundle("lcl_anterior")), 55 * kMm);
+  EXPECT_LT(length(Bundle("lcl_anterior")), 80 * kMm);
+  EXPECT_GT(length(Bundle("pcl_al")), 30 * kMm);
+  EXPECT_LT(length(Bundle("pcl_al")), 45 * kMm);
+  EXPECT_NEAR(Jw().patellar_ligament_length_m, 50 * kMm, 0.1 * kMm);
+}
+
+TEST(GrandChallengeJw, ImportWritesFilesAndTheModelBuildsAndSettles) {
+  REQUIRE_JW();
+  const std::string out = (std::filesystem::temp_directory_path() / "genu_jw_import").string();
+  WriteGrandChallengeImport(Jw(), out);
+  for (const char* f : {"subject.toml", "implant.toml", "run.toml", "import_report.txt"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  }
+  Config c = Config::Defaults();
+  c.MergeFile(out + "/run.toml");
+  EXPECT_EQ(c.String("subject.name"), "jw");
+  EXPECT_EQ(c.String("implant.type"), "mesh");
+  const Model m = BuildModel(c);
+  EXPECT_NEAR(m.body_mass_kg, 66.7, 1e-12);
+  // 15 bundles from the landmarks and 3 from the reference subject; no ACL, no reference MCL.
+  EXPECT_EQ(m.ligaments.size(), 18u);
+  Workspace ws(m);
+  const SettleResult r = Settle(m, ws);
+  ASSERT_TRUE(r.converged) << r.message;
+  EXPECT_LT(r.max_force_residual_N, 5.0);
+  EXPECT_LT(r.max_moment_residual_N_m, 0.5);
+  EXPECT_GT(ws.quadriceps_force_N, 0.0);
+  // The subject file alone (with the implant file) gives the same model.
+  Config separate = Config::Defaults();
+  separate.MergeFile(out + "/subject.toml");
+  separate.MergeFile(out + "/implant.toml");
+  EXPECT_EQ(BuildModel(separate).q_initial, m.q_initial);
+}
+
+TEST(GrandChallenge, MissingDataIsNamed) {
+  try {
+    ImportGrandChallenge("/nonexistent/gc4-jw");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/gc4-jw/implant/contact/"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace genu
