@@ -31,13 +31,12 @@ struct SweepOptionsCli {
 };
 
 void PrintProgress(const SweepProgress& p, bool tty, double& last_line_s) {
-  const double eta =
-      p.rate_per_s > 0 ? static_cast<double>(p.total - p.done) / p.rate_per_s : 0.0;
+  const double eta = p.rate_per_s > 0 ? static_cast<double>(p.total - p.done) / p.rate_per_s : 0.0;
   if (tty) {
     const int width = 30;
     const int filled = p.total ? static_cast<int>(width * p.done / p.total) : width;
-    std::fprintf(stderr, "\r  [%-*s] %llu/%llu  %.2f variants/s  ETA %.0f s  failures %llu ",
-                 width, std::string(filled, '#').c_str(), (unsigned long long)p.done,
+    std::fprintf(stderr, "\r  [%-*s] %llu/%llu  %.2f variants/s  ETA %.0f s  failures %llu ", width,
+                 std::string(filled, '#').c_str(), (unsigned long long)p.done,
                  (unsigned long long)p.total, p.rate_per_s, eta, (unsigned long long)p.failed);
     std::fflush(stderr);
   } else if (p.elapsed_s - last_line_s >= 10.0 || p.done == p.total) {
@@ -75,8 +74,8 @@ int RunSweepCommand(const SweepOptionsCli& c) {
   if (tty) std::fprintf(stderr, "\n");
   const SweepProgress& p = s.progress;
   std::cout << "genu sweep: " << p.done << "/" << p.total << " variants in " << c.output << " ("
-            << p.resumed << " from an earlier run, " << p.failed << " failed; "
-            << p.elapsed_s << " s)\n";
+            << p.resumed << " from an earlier run, " << p.failed << " failed; " << p.elapsed_s
+            << " s)\n";
   if (s.interrupted) {
     std::cout << "genu sweep: interrupted; run the same command again to resume\n";
     return kExitInterrupted;
@@ -93,9 +92,10 @@ void RegisterSweep(CLI::App& app) {
       "Run every variant of a sweep specification in parallel into one HDF5 file; a failing "
       "variant is recorded with its reason and the sweep goes on; running the same command "
       "again resumes an interrupted or killed sweep (docs/sweep.md)");
-  sweep->add_option("spec", o->spec,
-                    "Sweep specification (TOML), or the name of an embedded one, e.g. "
-                    "data/sweeps/pcr_placement.toml")
+  sweep
+      ->add_option("spec", o->spec,
+                   "Sweep specification (TOML), or the name of an embedded one, e.g. "
+                   "data/sweeps/pcr_placement.toml")
       ->required();
   sweep->add_option("-o,--output", o->output, "Result file (default genu_sweep.h5)");
   sweep->add_option("--threads", o->threads, "Worker threads (default: all cores)")

@@ -18,6 +18,7 @@ add_library(genu_engine
   outputs.cc
   polynomial_surface.cc
   settle.cc
+  shared_parts.cc
   simulate.cc
   stl.cc
   time_series.cc

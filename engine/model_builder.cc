@@ -419,8 +419,10 @@ void RotateCloud(PointCloud& cloud, const Eigen::Matrix3d& R) {
   cloud.UpdateBounds();
 }
 
-void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry) {
-  geometry = BuildImplantGeometry(c);
+void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, SharedParts* shared) {
+  geometry = shared ? *shared->ImplantGeometry(SharedParts::ImplantGeometryKey(c),
+                                               [&] { return BuildImplantGeometry(c); })
+                    : BuildImplantGeometry(c);
   // Surgical placement (MODEL.md §6). Tray: internal/external rotation about Y, then
   // varus (+ lowers the medial side, about -X), then posterior slope (+ raises the anterior
   // edge, about +Z). Femoral component: external rotation (+) about -Y.
@@ -578,7 +580,7 @@ double DeepestPoint(const Model& model, const ContactPair& pair, const VectorQ& 
   return DeepestPenetration(pair.cloud, pair.surface, R_BC, p_BoCo_B);
 }
 
-Model BuildModel(const Config& c) {
+Model BuildModel(const Config& c, SharedParts* shared) {
   Model m;
   try {
     ReadSegments(c, m);
@@ -593,7 +595,7 @@ Model BuildModel(const Config& c) {
     // Geometry and placement need valid values: stop here with every problem found so far.
     c.ThrowIfProblems();
     PcrImplantGeometry geometry;
-    BuildImplant(c, m, geometry);
+    BuildImplant(c, m, geometry, shared);
     PlaceComponents(c, geometry, m);
     m.q_reference = reference_pose.placed ? m.q_initial : reference_pose.q;
     SetSlackLengths(m);

@@ -11,10 +11,13 @@
 
 #include "engine/config.h"
 #include "engine/model.h"
+#include "engine/shared_parts.h"
 
 namespace genu {
 
-Model BuildModel(const Config& config);
+// With `shared`, the implant geometry comes from (and goes to) that cache of immutable parts
+// (engine/shared_parts.h).
+Model BuildModel(const Config& config, SharedParts* shared = nullptr);
 
 // Signed depth (m) of the deepest cloud point of a contact pair at coordinates q: positive
 // when penetrating, negative for the gap when apart (points outside the hull are ignored).

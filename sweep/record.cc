@@ -128,7 +128,8 @@ std::vector<double> ResampleOverActivity(const std::vector<double>& pct,
   return out;
 }
 
-VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout) {
+VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
+                         SharedParts* shared) {
   VariantRecord r;
   r.index = index;
   r.outcomes.assign(layout.outcome_names.size(), kNaN);
@@ -138,7 +139,7 @@ VariantRecord RunVariant(std::uint64_t index, const Config& config, const Record
   r.config_hash = Fnv1a64(config.ToToml());
   Model model;
   try {
-    model = BuildModel(config);
+    model = BuildModel(config, shared);
   } catch (const std::exception& e) {
     r.status_code = kVariantRefused;
     r.status = "refused";

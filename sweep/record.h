@@ -11,6 +11,7 @@
 
 #include "engine/config.h"
 #include "engine/model.h"
+#include "engine/shared_parts.h"
 #include "engine/simulate.h"
 
 namespace genu {
@@ -38,8 +39,10 @@ struct RecordLayout {
 };
 RecordLayout MakeRecordLayout(const Model& base_model, int channel_points);
 
-// Builds and runs one variant; never throws (a failure is a record with its reason).
-VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout);
+// Builds and runs one variant; never throws (a failure is a record with its reason). With
+// `shared`, the implant geometry is shared with other variants (engine/shared_parts.h).
+VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
+                         SharedParts* shared = nullptr);
 
 // The channel resampled onto `points` evenly spaced values of activity % (0..100) by linear
 // interpolation; NaN beyond the last sample (a run that ended early).

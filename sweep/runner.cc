@@ -72,7 +72,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
                       std::to_string(o.shard_count) + ": must be I/N with 0 <= I < N");
   }
   const Config base = spec.BaseConfig();
-  const Model base_model = BuildModel(base);
+  SharedParts shared;  // implant geometry built once per distinct geometry
+  const Model base_model = BuildModel(base, &shared);
   const RecordLayout layout =
       MakeRecordLayout(base_model, spec.output == OutputKind::kChannels ? spec.channel_points : 0);
   const std::vector<std::vector<double>> rows = spec.Variants();
@@ -187,7 +188,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
             for (size_t p = range.begin(); p != range.end(); ++p) {
               if ((o.stop && o.stop->load()) || writer_failed) return;
               const std::uint64_t i = pending[p];
-              const VariantRecord r = RunVariant(i, spec.VariantConfig(base, rows[i]), layout);
+              const VariantRecord r =
+                  RunVariant(i, spec.VariantConfig(base, rows[i]), layout, &shared);
               queue.push(SerializeRecord(r));
             }
           },

@@ -113,3 +113,31 @@ TEST(Settle, ReachesTheSpecResidualsAndTheReactionsBalanceTheWeight) {
 
 }  // namespace
 }  // namespace genu
+
+namespace genu {
+namespace {
+
+TEST(SharedParts, PlacementVariantsShareOneImplantGeometryAndBuildTheSameModel) {
+  SharedParts shared;
+  Config a = Config::Defaults(), b = Config::Defaults(), c = Config::Defaults();
+  b.Set("implant.placement.tibial_slope_deg=3");
+  c.Set("implant.femur.distal_radius_mm=42");
+  const Model ma = BuildModel(a, &shared);
+  const Model mb = BuildModel(b, &shared);
+  EXPECT_EQ(shared.builds(), 1u);
+  const Model mc = BuildModel(c, &shared);
+  EXPECT_EQ(shared.builds(), 2u);
+  // The shared geometry gives exactly the model an unshared build gives.
+  const Model mb_alone = BuildModel(b);
+  ASSERT_EQ(mb.contacts.size(), mb_alone.contacts.size());
+  for (size_t i = 0; i < mb.contacts.size(); ++i) {
+    EXPECT_EQ(mb.contacts[i].cloud.x, mb_alone.contacts[i].cloud.x);
+    EXPECT_EQ(mb.contacts[i].cloud.y, mb_alone.contacts[i].cloud.y);
+  }
+  EXPECT_EQ(mb.q_initial, mb_alone.q_initial);
+  EXPECT_NE(ma.R_TI, mb.R_TI);
+  EXPECT_NE(ma.contacts[0].cloud.y, mc.contacts[0].cloud.y);
+}
+
+}  // namespace
+}  // namespace genu

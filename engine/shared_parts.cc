@@ -1,0 +1,50 @@
+#include "engine/shared_parts.h"
+
+namespace genu {
+
+SharedParts::Geometry SharedParts::ImplantGeometry(
+    const std::string& key, const std::function<PcrImplantGeometry()>& build) {
+  std::promise<Geometry> promise;
+  std::shared_future<Geometry> future;
+  bool mine = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->first == key) {
+        entries_.splice(entries_.begin(), entries_, it);  // most recently used first
+        future = it->second;
+        break;
+      }
+    }
+    if (!future.valid()) {
+      mine = true;
+      future = promise.get_future().share();
+      entries_.emplace_front(key, future);
+      if (entries_.size() > capacity_) entries_.pop_back();
+      ++builds_;
+    }
+  }
+  if (mine) {
+    // Built outside the lock: other keys proceed, requesters of this key wait on the future.
+    try {
+      promise.set_value(std::make_shared<const PcrImplantGeometry>(build()));
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+    }
+  }
+  return future.get();
+}
+
+std::string SharedParts::ImplantGeometryKey(const Config& config) {
+  std::string key;
+  for (const auto& [path, entry] : config.entries()) {
+    if (path.rfind("implant.", 0) != 0 || path.rfind("implant.placement.", 0) == 0 ||
+        path.rfind("implant.material.", 0) == 0) {
+      continue;
+    }
+    key += path + "=" + config.Text(path) + "\n";
+  }
+  return key;
+}
+
+}  // namespace genu
