@@ -141,7 +141,7 @@ TEST(CliBadInput, EveryProblemOfAFileIsReportedOnItsOwnLine) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("genu check: bad input: " + file + ": unknown key"), std::string::npos)
       << r.output;
-  for (const std::string& m :
+  for (const char* m :
        {"unknown key implant.femur.distal_radius", "implant.placement.tibial_slope_deg",
         "subject.ligaments.lcl.stiffness_n_per_mm = -1: must lie in", "solver.integrator"}) {
     EXPECT_NE(r.output.find(m), std::string::npos) << m << " missing:\n" << r.output;
