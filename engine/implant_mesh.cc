@@ -255,6 +255,39 @@ PolynomialSurface MakeSurface(PolynomialSurface::Chart chart, const Eigen::Vecto
   return s;
 }
 
+// Fewer hull edges for the contact kernel's per-point test: drops, one at a time, the vertex whose
+// removal loses the least area (the triangle it makes with its neighbours), while the total loss
+// stays below 0.2 % of the hull's area. Removing a vertex of a convex polygon keeps it convex
+// and inside the original.
+ConvexHull Simplified(const ConvexHull& hull) {
+  std::vector<double> u = hull.u, v = hull.v;
+  auto triangle = [&](size_t k) {
+    const size_t n = u.size(), a = (k + n - 1) % n, b = (k + 1) % n;
+    return 0.5 * std::abs((u[k] - u[a]) * (v[b] - v[a]) - (v[k] - v[a]) * (u[b] - u[a]));
+  };
+  double area = 0.0;
+  for (size_t k = 0; k < u.size(); ++k) {
+    const size_t k1 = (k + 1) % u.size();
+    area += 0.5 * (u[k] * v[k1] - u[k1] * v[k]);
+  }
+  double lost = 0.0;
+  while (u.size() > 8) {
+    size_t best = 0;
+    for (size_t k = 1; k < u.size(); ++k) {
+      if (triangle(k) < triangle(best)) best = k;
+    }
+    if (lost + triangle(best) > 0.002 * area) break;
+    lost += triangle(best);
+    u.erase(u.begin() + best);
+    v.erase(v.begin() + best);
+  }
+  ConvexHull out;
+  out.u = u;
+  out.v = v;
+  out.UpdateEdges();
+  return out;
+}
+
 // The hull of distinct (u, v) points (a mesh repeats every vertex in each of its triangles).
 ConvexHull HullOf(const std::vector<double>& u, const std::vector<double>& v,
                   const MeshFileKey& file) {
@@ -267,11 +300,13 @@ ConvexHull HullOf(const std::vector<double>& u, const std::vector<double>& v,
     pu.push_back(a);
     pv.push_back(b);
   }
+  ConvexHull hull;
   try {
-    return ConvexHullOf(pu, pv);
+    hull = ConvexHullOf(pu, pv);
   } catch (const std::invalid_argument& e) {
     Refuse(file, std::string("the projected outline has no area: ") + e.what());
   }
+  return Simplified(hull);
 }
 
 // A plateau in I: the fit about its lowest vertex, the hull of its projected vertices.
@@ -678,9 +713,10 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
 std::string DescribeMeshImplant(const MeshImplant& m) {
   const PcrImplantGeometry& g = m.geometry;
   std::ostringstream s;
-  auto fit = [&](const char* name, const SurfaceFitReport& r, int degree) {
-    s << "  " << name << " fit (degree " << degree << "): RMS " << Mm(r.rms_residual_m, 4)
-      << ", max " << Mm(r.max_residual_m, 4) << "\n";
+  auto fit = [&](const char* name, const SurfaceFitReport& r, const PolynomialSurface& surface) {
+    s << "  " << name << " fit (degree " << surface.degree << "): RMS " << Mm(r.rms_residual_m, 4)
+      << ", max " << Mm(r.max_residual_m, 4) << "; hull of " << surface.hull.size()
+      << " vertices\n";
   };
   auto vec = [](const Eigen::Vector3d& v) {
     std::ostringstream o;
@@ -688,9 +724,9 @@ std::string DescribeMeshImplant(const MeshImplant& m) {
     o << std::fixed << "(" << v.x() / kMm << ", " << v.y() / kMm << ", " << v.z() / kMm << ") mm";
     return o.str();
   };
-  fit("lateral plateau", g.plateau_lateral_fit, g.plateau_lateral.degree);
-  fit("medial plateau", g.plateau_medial_fit, g.plateau_medial.degree);
-  fit("trochlea", g.trochlea_fit, g.trochlea.degree);
+  fit("lateral plateau", g.plateau_lateral_fit, g.plateau_lateral);
+  fit("medial plateau", g.plateau_medial_fit, g.plateau_medial);
+  fit("trochlea", g.trochlea_fit, g.trochlea);
   s << "  femoral frame origin " << vec(m.femur.p_GoXo_G)
     << " in the file (genu axes); facet radii " << Mm(m.lateral_facet_radius_m, 2) << " lateral, "
     << Mm(m.medial_facet_radius_m, 2) << " medial\n";

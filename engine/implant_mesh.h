@@ -35,7 +35,9 @@
 // vertex (x_0, y_0, z_0); the trochlea is r = P(θ, z) in the PCR's cylindrical chart about the
 // ML axis through (axis_ap, axis_si) in F, fitted to the samples inside [angle_start, angle_end]
 // x [-half_width, half_width] whose outward normal points away from the axis (n . e_r > 0.5).
-// Samples for the fits are the unbinned sub-triangle centroids at half the cloud spacing.
+// Samples for the fits are the unbinned sub-triangle centroids at half the cloud spacing. Hulls
+// are simplified: vertices are dropped, least area cut off first, while the loss stays below
+// 0.2 % of the hull's area.
 #pragma once
 
 #include <Eigen/Core>
