@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 
+#include "engine/contact.h"
 #include "engine/model_builder.h"
 #include "engine/stl.h"
 
@@ -249,6 +250,36 @@ TEST(ImplantMesh, CloudAreasSumToTheSampledMeshArea) {
   const double per_point = m.geometry.patella_dome.TotalArea_m2() / m.geometry.patella_dome.size();
   EXPECT_GT(per_point, 0.4 * 0.4 * kMm * kMm * 0.4);
   EXPECT_LT(per_point, 0.4 * 0.4 * kMm * kMm * 1.01);
+}
+
+// Lateral condyle pressed 0.3 mm into its plateau (the bodies' frames aligned): the elastic
+// foundation's force against the closed form, and its change when the cloud spacing halves.
+TEST(ImplantMesh, CondyleForceMatchesTheClosedFormAndConvergesWithTheSpacing) {
+  const MeshImplant fine = BuildMeshImplant(
+      MeshImplantParamsFromConfig(SyntheticConfig({"implant.femur.point_spacing_mm=0.375"})));
+  const double depth = 0.3 * kMm, thickness = 8 * kMm;
+  const ContactMaterial material = ContactMaterial::FromLayer(463e6, 0.46, thickness, 0.0);
+  // Touching: the low point (0, -20, 22) mm of F over the dwell point (0, 8, 22) mm of I.
+  const Eigen::Vector3d p_IoFo_I(0.0, 28 * kMm - depth, 0.0);
+  auto force = [&](const MeshImplant& m) {
+    ContactScratch scratch(m.geometry.femur_lateral);
+    return EvaluateContact(m.geometry.femur_lateral, m.geometry.plateau_lateral, material,
+                           Eigen::Matrix3d::Identity(), p_IoFo_I, Eigen::Vector3d::Zero(),
+                           Eigen::Vector3d::Zero(), scratch)
+        .normal_force_N;
+  };
+  // The gap between the torus (sagittal 20 mm, coronal 25 mm) and the paraboloid (70 mm, 35 mm)
+  // is x^2 / 2 Rx + z^2 / 2 Rz with 1/Rx = 1/20 - 1/70, 1/Rz = 1/25 - 1/35 (per mm); the
+  // foundation's force over the overlap is K pi depth^2 sqrt(Rx Rz).
+  const double Rx = 1.0 / (1.0 / 20 - 1.0 / 70) * kMm, Rz = 1.0 / (1.0 / 25 - 1.0 / 35) * kMm;
+  const double expected =
+      material.foundation_modulus_N_per_m3 * M_PI * depth * depth * std::sqrt(Rx * Rz);
+  const double coarse_N = force(Synthetic()), fine_N = force(fine);
+  // 3 623 and 3 627 N against 3 745 N: the mesh's facets lie inside the torus by up to 6 um
+  // (2.5 deg coronal steps of 25 mm), 2 % of the depth, which the force feels twice.
+  EXPECT_NEAR(coarse_N, expected, 0.05 * expected);
+  EXPECT_NEAR(fine_N, expected, 0.05 * expected);
+  EXPECT_LT(std::abs(fine_N - coarse_N), 0.02 * coarse_N) << coarse_N << " " << fine_N;
 }
 
 TEST(ImplantMesh, BuildIsDeterministic) {
