@@ -55,8 +55,9 @@ int PrintConfig(const ConfigOptions& o) {
     std::string note = UnitOf(key);
     const ConfigEntry& entry = config.entries().at(path);
     if (entry.source.rfind("data/", 0) != 0) {
-      note += (note.empty() ? "" : ", ") + std::string("set by ") + entry.source + ", default " +
-              defaults.Text(path);
+      // A key of a template other than the default one has no default value to show.
+      note += (note.empty() ? "" : ", ") + std::string("set by ") + entry.source +
+              (defaults.Has(path) ? ", default " + defaults.Text(path) : std::string());
     }
     std::cout << line << (note.empty() ? "" : "  # " + note) << "\n";
   }

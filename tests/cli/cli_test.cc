@@ -208,6 +208,17 @@ TEST(Cli, ConfigPrintsEveryKeyWithUnitsAndOverrides) {
   EXPECT_NE(r.output.find("stiffness_n_per_mm = 72.2  # N/mm"), std::string::npos);
 }
 
+TEST(Cli, ConfigPrintsKeysOfANonDefaultTemplate) {
+  // activity.start_s exists only in the measured activity's template.
+  const CommandResult r = Genu("config " + WriteTemp("measured.toml",
+                                                     "[activity]\ntype = \"measured\"\n"
+                                                     "start_s = 1.5\n"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("start_s = 1.5  # s, set by /tmp/genu_cli_test_measured.toml\n"),
+            std::string::npos)
+      << r.output;
+}
+
 // A short run written to HDF5, read back by genu and by h5py.
 TEST(Cli, ShortSimulationRoundTripsThroughHdf5) {
   const std::string out = "/tmp/genu_cli_test_short.h5";
