@@ -9,7 +9,7 @@ cd "$(dirname "$0")"
 PACKAGES=(
   build-essential cmake ninja-build git pkg-config clang-format
   libeigen3-dev libtbb-dev libhdf5-dev libceres-dev libnlopt-cxx-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libtinyxml2-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libtinyxml2-dev libopenmpi-dev openmpi-bin
   python3 python3-sympy python3-numpy python3-h5py python3-pandas gnuplot-nox
 )
 

@@ -11,6 +11,9 @@
 #include "cli/commands.h"
 #include "cli/run_config.h"
 #include "sweep/runner.h"
+#ifdef GENU_WITH_MPI
+#include "sweep/mpi_transport.h"
+#endif
 
 namespace genu::cli {
 namespace {
@@ -55,9 +58,19 @@ int RunSweepCommand(const SweepOptionsCli& c) {
     std::cerr << "genu sweep: bad input: --shard " << c.shard << ": expected I/N, e.g. 0/4\n";
     return kExitBadInput;
   }
-  const bool tty = isatty(fileno(stderr)) && !c.quiet;
+#ifdef GENU_WITH_MPI
+  // Under mpirun: rank 0 writes the file, every rank runs its share (docs/sweep.md).
+  std::unique_ptr<MpiSession> mpi;
+  if (LaunchedByMpi()) {
+    mpi = std::make_unique<MpiSession>(nullptr, nullptr);
+    o.transport = &mpi->transport();
+  }
+#endif
+  const bool root = !o.transport || o.transport->rank() == 0;
+  const bool quiet = c.quiet || !root;
+  const bool tty = isatty(fileno(stderr)) && !quiet;
   double last_line = -1e9;
-  if (!c.quiet) o.progress = [&](const SweepProgress& p) { PrintProgress(p, tty, last_line); };
+  if (!quiet) o.progress = [&](const SweepProgress& p) { PrintProgress(p, tty, last_line); };
   o.stop = &g_stop;
   std::signal(SIGINT, OnStopSignal);
   std::signal(SIGTERM, OnStopSignal);
@@ -72,6 +85,7 @@ int RunSweepCommand(const SweepOptionsCli& c) {
     return kExitBadInput;
   }
   if (tty) std::fprintf(stderr, "\n");
+  if (!root) return s.interrupted ? kExitInterrupted : kExitOk;
   const SweepProgress& p = s.progress;
   std::cout << "genu sweep: " << p.done << "/" << p.total << " variants in " << c.output << " ("
             << p.resumed << " from an earlier run, " << p.failed << " failed; " << p.elapsed_s
@@ -108,6 +122,7 @@ void RegisterSweep(CLI::App& app) {
       "Examples:\n"
       "  genu sweep data/sweeps/pcr_placement.toml -o placement.h5\n"
       "  genu sweep my_sweep.toml --shard 0/4 -o part0.h5   (then genu merge part*.h5 -o all.h5)\n"
+      "  mpirun -n 4 genu sweep my_sweep.toml -o all.h5     (ranks share the variants)\n"
       "Exit codes: 0 every variant finished (failures are recorded), 2 bad input, 130 "
       "interrupted (resumable).");
   sweep->callback([o] { SetExitCode(RunSweepCommand(*o)); });

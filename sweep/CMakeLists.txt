@@ -1,4 +1,5 @@
-# sweep: many variants in parallel with oneTBB, streamed to one HDF5 file.
+# sweep: many variants in parallel with oneTBB, streamed to one HDF5 file; across processes
+# with MPI when it is found (GENU_WITH_MPI).
 add_library(genu_sweep
   analysis.cc
   designs.cc
@@ -10,3 +11,8 @@ add_library(genu_sweep
   sweep_file.cc
 )
 target_link_libraries(genu_sweep PUBLIC genu_results TBB::tbb)
+if(GENU_WITH_MPI)
+  target_sources(genu_sweep PRIVATE mpi_transport.cc)
+  target_link_libraries(genu_sweep PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(genu_sweep PUBLIC GENU_WITH_MPI=1)
+endif()

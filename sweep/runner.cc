@@ -7,8 +7,10 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -64,6 +66,51 @@ std::string ProvenanceText(const std::string& start) {
          "\nstarted: " + p.start_time_utc + "\n";
 }
 
+// Runs the variants `indices` on `threads` TBB workers, handing each finished record to sink.
+void RunShare(const SweepSpec& spec, const SweepOptions& o, const Config& base,
+              const RecordLayout& layout, const std::vector<std::vector<double>>& rows,
+              const std::vector<std::uint64_t>& indices, SharedParts& shared, int threads,
+              const std::atomic<bool>& failed, const std::function<void(std::string)>& sink) {
+  oneapi::tbb::task_arena arena(threads);
+  arena.execute([&] {
+    oneapi::tbb::parallel_for(
+        oneapi::tbb::blocked_range<size_t>(0, indices.size(), 1),
+        [&](const oneapi::tbb::blocked_range<size_t>& range) {
+          for (size_t p = range.begin(); p != range.end(); ++p) {
+            if ((o.stop && o.stop->load()) || failed) return;
+            const std::uint64_t i = indices[p];
+            sink(
+                SerializeRecord(RunVariant(i, spec.VariantConfig(base, rows[i]), layout, &shared)));
+          }
+        },
+        oneapi::tbb::simple_partitioner());
+  });
+}
+
+// A rank other than 0: its share of rank 0's pending list, every record sent to rank 0.
+SweepSummary RunRemoteShare(const SweepSpec& spec, const SweepOptions& o, const Config& base,
+                            const RecordLayout& layout,
+                            const std::vector<std::vector<double>>& rows, SharedParts& shared,
+                            SweepTransport& net) {
+  std::vector<std::uint64_t> pending;
+  net.BroadcastPending(pending);
+  std::vector<std::uint64_t> local;
+  for (size_t p = net.rank(); p < pending.size(); p += net.ranks()) local.push_back(pending[p]);
+  const int threads = o.threads > 0 ? o.threads : oneapi::tbb::info::default_concurrency();
+  std::atomic<bool> never{false};
+  std::atomic<std::uint64_t> sent{0};
+  RunShare(spec, o, base, layout, rows, local, shared, threads, never, [&](std::string bytes) {
+    net.SendRecord(bytes);
+    ++sent;
+  });
+  net.SendDone();
+  SweepSummary s;
+  s.progress.done = sent;
+  s.progress.total = local.size();
+  s.interrupted = s.progress.done < s.progress.total;
+  return s;
+}
+
 }  // namespace
 
 SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
@@ -80,6 +127,10 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   const std::string shard = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
   const std::string identity = Fnv1a64(spec.text + "\n" + base.ToToml());
   const std::string journal_path = o.output + ".journal";
+
+  SweepTransport* net = o.transport;
+  const int rank = net ? net->rank() : 0, ranks = net ? net->ranks() : 1;
+  if (rank > 0) return RunRemoteShare(spec, o, base, layout, rows, shared, *net);
 
   // Resume a file of the same sweep, or start a new one.
   std::vector<bool> done(rows.size(), false);
@@ -132,6 +183,10 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     if (!done[i]) pending.push_back(i);
   }
   progress.done = progress.resumed;
+  if (net) net->BroadcastPending(pending);
+  // This process's share: every ranks-th pending variant, from its rank on.
+  std::vector<std::uint64_t> local;
+  for (size_t p = rank; p < pending.size(); p += ranks) local.push_back(pending[p]);
 
   // Workers -> bounded queue -> the writer (journal, checkpoints, progress).
   const int threads = o.threads > 0 ? o.threads : oneapi::tbb::info::default_concurrency();
@@ -178,24 +233,18 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     }
   });
 
-  bool interrupted = false;
-  {
-    oneapi::tbb::task_arena arena(threads);
-    arena.execute([&] {
-      oneapi::tbb::parallel_for(
-          oneapi::tbb::blocked_range<size_t>(0, pending.size(), 1),
-          [&](const oneapi::tbb::blocked_range<size_t>& range) {
-            for (size_t p = range.begin(); p != range.end(); ++p) {
-              if ((o.stop && o.stop->load()) || writer_failed) return;
-              const std::uint64_t i = pending[p];
-              const VariantRecord r =
-                  RunVariant(i, spec.VariantConfig(base, rows[i]), layout, &shared);
-              queue.push(SerializeRecord(r));
-            }
-          },
-          oneapi::tbb::simple_partitioner());
+  // Records of the other ranks join the same queue.
+  std::thread receiver;
+  if (net && ranks > 1) {
+    receiver = std::thread([&] {
+      std::string bytes;
+      while (net->ReceiveRecord(bytes)) queue.push(bytes);
     });
   }
+  bool interrupted = false;
+  RunShare(spec, o, base, layout, rows, local, shared, threads, writer_failed,
+           [&](std::string bytes) { queue.push(std::move(bytes)); });
+  if (receiver.joinable()) receiver.join();
   queue.push(std::nullopt);
   writer.join();
   if (writer_error) std::rethrow_exception(writer_error);

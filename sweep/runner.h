@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "sweep/spec.h"
 
@@ -23,6 +24,22 @@ struct SweepProgress {
   double rate_per_s = 0.0;  // variants finished per second in this run
 };
 
+// How the processes of a distributed sweep exchange work (sweep/mpi_transport.h implements
+// it with MPI). Rank 0 owns the file: it finds what is pending, hands every rank the list,
+// runs its share and writes everyone's records; the other ranks run their share and send.
+class SweepTransport {
+ public:
+  virtual ~SweepTransport() = default;
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+  // Rank 0's list of pending variants, received by every rank.
+  virtual void BroadcastPending(std::vector<std::uint64_t>& pending) = 0;
+  virtual void SendRecord(const std::string& bytes) = 0;  // ranks > 0; thread-safe
+  virtual void SendDone() = 0;                            // ranks > 0, after the last record
+  // Rank 0: the next record from any other rank; false once every rank is done.
+  virtual bool ReceiveRecord(std::string& bytes) = 0;
+};
+
 struct SweepOptions {
   std::string output;
   int threads = 0;  // 0 = all cores
@@ -32,6 +49,8 @@ struct SweepOptions {
   std::function<void(const SweepProgress&)> progress;
   // Set (e.g. by a signal handler) to stop: running variants finish and are kept.
   const std::atomic<bool>* stop = nullptr;
+  // Several processes (MPI): nullptr for one process.
+  SweepTransport* transport = nullptr;
 };
 
 struct SweepSummary {
