@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/run_config.h"
+#include "engine/implant_mesh.h"
 #include "engine/model_builder.h"
 
 namespace genu::cli {
@@ -65,14 +66,21 @@ int PrintConfig(const ConfigOptions& o) {
 }
 
 int Check(const ConfigOptions& o) {
+  std::string mesh_report;
   try {
-    BuildModel(o.Resolve());
+    const Config config = o.Resolve();
+    BuildModel(config);
+    // A mesh implant's fits and frames (docs/implant_mesh.md), for the user to judge.
+    if (config.String("implant.type") == "mesh") {
+      mesh_report = DescribeMeshImplant(BuildMeshImplant(MeshImplantParamsFromConfig(config)));
+    }
   } catch (const std::exception& e) {
     PrintBadInput("check", e);
     return kExitBadInput;
   }
   std::cout << "genu check: " << (o.file.empty() ? "the embedded defaults" : o.file)
             << " is valid\n";
+  if (!mesh_report.empty()) std::cout << "mesh implant (mm, genu axes):\n" << mesh_report;
   return kExitOk;
 }
 

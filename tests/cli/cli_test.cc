@@ -415,6 +415,9 @@ TEST(CliImportGrandChallenge, WritesSubjectImplantAndARunFileThatChecks) {
   EXPECT_NE(r.output.find("trochlea fit (degree 10): RMS"), std::string::npos) << r.output;
   const CommandResult check = Genu("check " + dir + "/run.toml");
   EXPECT_EQ(check.exit_code, 0) << check.output;
+  // check reports the mesh implant's fits.
+  EXPECT_NE(check.output.find("lateral plateau fit (degree 8): RMS"), std::string::npos)
+      << check.output;
 }
 
 TEST(CliImportGrandChallenge, MissingDataSetIsBadInput) {
