@@ -40,20 +40,35 @@ void SyncDirectoryOf(const std::string& path) {
   SyncFile(dir.string());
 }
 
+// Stores records into a file in batches of 64 (bounded memory, few HDF5 opens).
+class BatchedWriter {
+ public:
+  explicit BatchedWriter(std::string path) : path_(std::move(path)) {}
+  void Add(VariantRecord&& r) {
+    batch_.push_back(std::move(r));
+    if (batch_.size() == 64) {
+      WriteRecords(path_, batch_);
+      batch_.clear();
+    }
+  }
+  void Flush() {
+    WriteRecords(path_, batch_);
+    batch_.clear();
+  }
+
+ private:
+  std::string path_;
+  std::vector<VariantRecord> batch_;
+};
+
 // Replaces `path` atomically by a copy with the journal's records stored: the file on disk is
 // always either the previous complete file or the new one.
 void Checkpoint(const std::string& path, const std::string& journal_path) {
-  std::vector<VariantRecord> batch;
   const std::string tmp = path + ".checkpoint";
   fs::copy_file(path, tmp, fs::copy_options::overwrite_existing);
-  Journal::Replay(journal_path, [&](VariantRecord&& r) {
-    batch.push_back(std::move(r));
-    if (batch.size() == 64) {
-      WriteRecords(tmp, batch);
-      batch.clear();
-    }
-  });
-  WriteRecords(tmp, batch);
+  BatchedWriter out(tmp);
+  Journal::Replay(journal_path, [&](VariantRecord&& r) { out.Add(std::move(r)); });
+  out.Flush();
   SyncFile(tmp);
   fs::rename(tmp, path);
   SyncDirectoryOf(path);
@@ -273,19 +288,15 @@ void MergeSweepFiles(const std::vector<std::string>& inputs, const std::string& 
   const std::string tmp = output + ".checkpoint";
   CreateSweepFile(tmp, h);
   std::vector<bool> taken(h.factors.size(), false);
+  BatchedWriter out(tmp);
   for (size_t s = 0; s < shards.size(); ++s) {
-    std::vector<VariantRecord> batch;
     for (size_t i = 0; i < taken.size(); ++i) {
       if (shards[s].status_code[i] == kVariantPending || taken[i]) continue;
       taken[i] = true;
-      batch.push_back(ReadVariantRecord(inputs[s], i));
-      if (batch.size() == 64) {
-        WriteRecords(tmp, batch);
-        batch.clear();
-      }
+      out.Add(ReadVariantRecord(inputs[s], i));
     }
-    WriteRecords(tmp, batch);
   }
+  out.Flush();
   SyncFile(tmp);
   fs::rename(tmp, output);
   SyncDirectoryOf(output);

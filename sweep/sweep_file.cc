@@ -69,23 +69,23 @@ std::vector<std::string> ReadStrings(hid_t parent, const std::string& name) {
   return out;
 }
 
-// Writes `count` values of one row (row-major) of a 1-D or 2-D dataset.
-void WriteRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, const void* data) {
+// Moves the values of one row (row-major) of a 1-D or 2-D dataset: from data into the
+// file when write, else from the file into data.
+void TransferRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, void* data, bool write) {
   Handle space(H5Dget_space(set));
   const hsize_t start[2] = {row, 0}, count[2] = {1, std::max<hsize_t>(cols, 1)};
   Check(H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start, nullptr, count, nullptr),
         "select a row");
   Handle mem(H5Screate_simple(cols ? 2 : 1, count, nullptr));
-  Check(H5Dwrite(set, type, mem.id(), space.id(), H5P_DEFAULT, data), "write a row");
+  Check(write ? H5Dwrite(set, type, mem.id(), space.id(), H5P_DEFAULT, data)
+              : H5Dread(set, type, mem.id(), space.id(), H5P_DEFAULT, data),
+        write ? "write a row" : "read a row");
 }
-
+void WriteRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, const void* data) {
+  TransferRow(set, type, row, cols, const_cast<void*>(data), true);
+}
 void ReadRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, void* data) {
-  Handle space(H5Dget_space(set));
-  const hsize_t start[2] = {row, 0}, count[2] = {1, std::max<hsize_t>(cols, 1)};
-  Check(H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start, nullptr, count, nullptr),
-        "select a row");
-  Handle mem(H5Screate_simple(cols ? 2 : 1, count, nullptr));
-  Check(H5Dread(set, type, mem.id(), space.id(), H5P_DEFAULT, data), "read a row");
+  TransferRow(set, type, row, cols, data, false);
 }
 
 std::vector<double> ReadAll(hid_t parent, const std::string& name, hsize_t* rows, hsize_t* cols) {
