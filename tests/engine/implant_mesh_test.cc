@@ -1,6 +1,7 @@
 #include "engine/implant_mesh.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -128,10 +129,12 @@ std::string WriteFile(const std::string& dir, const std::string& name, TriangleM
   return path;
 }
 
-// The synthetic files in one temporary directory, written once.
+// The synthetic files in one temporary directory per process (ctest runs the cases of this
+// file as concurrent processes), written once.
 const std::string& SyntheticDir() {
   static const std::string dir = [] {
-    const std::filesystem::path d = std::filesystem::temp_directory_path() / "genu_mesh_implant";
+    const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                    ("genu_mesh_implant_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
     WriteFile(d, "femur.stl", SyntheticFemur_F(), kFemurOrigin_G);

@@ -3,6 +3,7 @@
 // of the time-driven kinematics (velocities and bias accelerations against finite differences
 // of the poses in time). The trial files are written by the test.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -21,7 +22,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 std::filesystem::path TestDir() {
-  const auto dir = std::filesystem::temp_directory_path() / "genu_measured_activity";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("genu_measured_activity_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }

@@ -3,6 +3,7 @@
 #include "engine/trial_table.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,7 +14,8 @@ namespace genu {
 namespace {
 
 std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "genu_trial_table";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("genu_trial_table_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << text;
