@@ -108,5 +108,46 @@ TEST(SweepKill, SigintFinishesCleanlyAndSaysHowToResume) {
   EXPECT_EQ(std::count(d.status_code.begin(), d.status_code.end(), kVariantPending), 0);
 }
 
+std::string Capture(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+TEST(SweepCli, OutcomesListEveryVariantAndSummarizeWritesPlots) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "genu_sweep_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string spec = (dir / "kill.toml").string(), out = (dir / "s.h5").string();
+  std::ofstream(spec) << kSpec;
+  ASSERT_EQ(Wait(StartSweep(spec, out)), 0);
+  const std::string json = Capture(std::string(GENU_BINARY) + " outcomes --json " + out);
+  size_t variants = 0;
+  for (size_t at = json.find("\"variant\": "); at != std::string::npos;
+       at = json.find("\"variant\": ", at + 1)) {
+    ++variants;
+  }
+  EXPECT_EQ(variants, 9u) << json.substr(0, 400);
+  EXPECT_NE(json.find("\"implant.placement.femoral_rotation_deg\": -3"), std::string::npos);
+  EXPECT_NE(json.find("\"peak_tibiofemoral_force_bw\": "), std::string::npos);
+  const std::string summary =
+      Capture(std::string(GENU_BINARY) + " summarize " + out + " -o " + (dir / "sum").string());
+  EXPECT_NE(summary.find("Main effects"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("implant.placement.tibial_slope_deg"), std::string::npos) << summary;
+  const fs::path png =
+      dir / "sum" / "peak_tibiofemoral_force_bw_vs_implant_placement_tibial_slope_deg.png";
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 2000u);
+  std::ifstream csv(dir / "sum" / "outcomes.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 10);  // header + 9 variants
+}
+
 }  // namespace
 }  // namespace genu
