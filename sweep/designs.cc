@@ -76,7 +76,7 @@ const SobolPolynomial* SobolPolynomials() {
   return table;
 }
 
-DesignPoints Sobol(int n, int k) {
+DesignPoints Sobol(int n, int k, std::uint64_t seed) {
   if (k < 1 || k > kMaxSobolDimensions) {
     throw std::invalid_argument("Sobol sequence: " + std::to_string(k) + " dimensions (1.." +
                                 std::to_string(kMaxSobolDimensions) + ")");
@@ -101,6 +101,10 @@ DesignPoints Sobol(int n, int k) {
   }
   DesignPoints out(n, std::vector<double>(k));
   std::vector<std::uint32_t> x(k, 0);
+  if (seed != 0) {
+    std::uint64_t state = seed;
+    for (int j = 0; j < k; ++j) x[j] = static_cast<std::uint32_t>(SplitMix64(state) >> 32);
+  }
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < k; ++j) out[i][j] = x[j] * 0x1.0p-32;
     // Gray code: flip the direction of the lowest zero bit of i.
@@ -112,8 +116,8 @@ DesignPoints Sobol(int n, int k) {
   return out;
 }
 
-DesignPoints Saltelli(int n, int k) {
-  const DesignPoints s = Sobol(n + 1, 2 * k);
+DesignPoints Saltelli(int n, int k, std::uint64_t seed) {
+  const DesignPoints s = Sobol(n + 1, 2 * k, seed);
   DesignPoints out;
   out.reserve(static_cast<std::size_t>(n) * (k + 2));
   for (int i = 1; i <= n; ++i) {

@@ -21,15 +21,18 @@ DesignPoints LatinHypercube(int n, int k, std::uint64_t seed);
 
 // The first n points of the Sobol sequence in k <= kMaxSobolDimensions dimensions (Bratley &
 // Fox, ACM TOMS 14:88, 1988; direction numbers of Joe & Kuo, SIAM J Sci Comput 30:2635, 2008),
-// Gray-code order, starting at the origin. Unscrambled, so seedless.
+// Gray-code order. seed 0 gives the plain sequence (starting at the origin); any other seed
+// applies a random digital shift (each dimension's bits XORed with a seeded random word),
+// which keeps every net property of the sequence (Lemieux, Monte Carlo and Quasi-Monte Carlo
+// Sampling, Springer 2009, ch. 6).
 inline constexpr int kMaxSobolDimensions = 21;
-DesignPoints Sobol(int n, int k);
+DesignPoints Sobol(int n, int k, std::uint64_t seed = 0);
 
 // Saltelli's scheme for first-order and total Sobol indices (Saltelli et al., Comput Phys
 // Commun 181:259, 2010): from a 2k-dimensional Sobol sequence (first point skipped), matrices
 // A (first k columns) and B (last k); the design is, per base sample i, the k + 2 rows
 // A_i, B_i, A_B^(1)_i, ..., A_B^(k)_i where A_B^(j) is A with column j from B. n (k + 2) rows.
-DesignPoints Saltelli(int n, int k);
+DesignPoints Saltelli(int n, int k, std::uint64_t seed = 0);
 
 // Counter-based uniform numbers: SplitMix64 (Steele, Lea & Flood, OOPSLA 2014) and the 53-bit
 // mantissa map to [0, 1). Portable, unlike std::uniform_real_distribution.

@@ -283,10 +283,10 @@ std::vector<std::vector<double>> SweepSpec::Variants() const {
       rows = LatinHypercube(samples, k, seed);
       break;
     case DesignKind::kSobol:
-      rows = Sobol(samples, k);
+      rows = Sobol(samples, k, seed);
       break;
     case DesignKind::kSaltelli:
-      rows = Saltelli(samples, k);
+      rows = Saltelli(samples, k, seed);
       break;
   }
   for (auto& row : rows) {

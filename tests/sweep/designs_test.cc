@@ -59,11 +59,8 @@ TEST(Designs, SobolDirectionDataArePrimitivePolynomialsWithOddInitialNumbers) {
   }
 }
 
-TEST(Designs, SobolPointsStratifyEveryDimensionAndFormANetInTheFirstTwo) {
-  const int m = 8, n = 1 << m;
-  const DesignPoints p = Sobol(n, kMaxSobolDimensions);
-  EXPECT_EQ(p[0], std::vector<double>(kMaxSobolDimensions, 0.0));
-  EXPECT_DOUBLE_EQ(p[1][0], 0.5);
+void ExpectNetProperties(const DesignPoints& p, int m) {
+  const int n = 1 << m;
   for (int j = 0; j < kMaxSobolDimensions; ++j) {
     std::set<int> cells;
     for (const auto& row : p) cells.insert(static_cast<int>(row[j] * n));
@@ -78,6 +75,19 @@ TEST(Designs, SobolPointsStratifyEveryDimensionAndFormANetInTheFirstTwo) {
     }
     EXPECT_EQ(boxes.size(), static_cast<size_t>(n)) << "boxes 2^-" << a << " x 2^-" << m - a;
   }
+}
+
+TEST(Designs, SobolPointsStratifyEveryDimensionAndFormANetInTheFirstTwo) {
+  const int m = 8, n = 1 << m;
+  const DesignPoints p = Sobol(n, kMaxSobolDimensions);
+  EXPECT_EQ(p[0], std::vector<double>(kMaxSobolDimensions, 0.0));
+  EXPECT_DOUBLE_EQ(p[1][0], 0.5);
+  ExpectNetProperties(p, m);
+  // A seeded digital shift moves the points and keeps the net properties; it is reproducible.
+  const DesignPoints shifted = Sobol(n, kMaxSobolDimensions, 5);
+  EXPECT_NE(shifted, p);
+  EXPECT_EQ(shifted, Sobol(n, kMaxSobolDimensions, 5));
+  ExpectNetProperties(shifted, m);
 }
 
 TEST(Designs, SaltelliRowsAreABAndTheMixedMatrices) {
