@@ -51,8 +51,9 @@ TEST(Cli, EverySubcommandHasHelp) {
   const CommandResult root = Genu("--help");
   EXPECT_EQ(root.exit_code, 0);
   EXPECT_NE(root.output.find("Exit codes"), std::string::npos) << root.output;
-  for (const char* sub : {"simulate", "config", "check", "outcomes", "report", "export-geometry",
-                          "import-osim", "import-grand-challenge", "info"}) {
+  for (const char* sub :
+       {"simulate", "config", "check", "outcomes", "report", "export-geometry", "import-osim",
+        "import-grand-challenge", "sweep", "merge", "summarize", "info"}) {
     EXPECT_NE(root.output.find(sub), std::string::npos) << sub;
     const CommandResult r = Genu(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
