@@ -201,7 +201,9 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   // Patella height: the reference pose at which the patellar ligament (the reference subject's
   // attachments, scaled) is 50 mm long; bisection on the height (the length grows with it).
   const Config reference = Config::Defaults();
-  auto ref_mm = [&](const std::string& key) { return reference.Vector3(key) * kMm * scale; };
+  auto ref_mm = [&](const std::string& key) -> Eigen::Vector3d {
+    return reference.Vector3(key) * kMm * scale;
+  };
   const PcrReferencePoses extension = Poses(out.implant, 0.02);
   out.p_ToFo_T = extension.p_IoFo_I;  // T = I at neutral placement
   auto ligament_length = [&](double si_m, Eigen::Vector3d* p_FoPo_F) {

@@ -78,8 +78,12 @@ TEST(GrandChallengeJw, ConvertedLandmarksMakeAnatomicalSense) {
     if (b.origin_body != std::string("femur")) continue;
     const Eigen::Vector3d femoral = p_ToFo_T + b.origin, tibial = b.insertion;
     EXPECT_LT(tibial.y(), femoral.y()) << b.name << ": tibial end below the femoral one";
-    if (b.name.rfind("mcl", 0) == 0) EXPECT_LT(tibial.z(), 0.0) << b.name << " medial";
-    if (b.name.rfind("lcl", 0) == 0) EXPECT_GT(tibial.z(), 0.0) << b.name << " lateral";
+    if (b.name.rfind("mcl", 0) == 0) {
+      EXPECT_LT(tibial.z(), 0.0) << b.name << " medial";
+    }
+    if (b.name.rfind("lcl", 0) == 0) {
+      EXPECT_GT(tibial.z(), 0.0) << b.name << " lateral";
+    }
   }
   for (const char* pcl : {"pcl_al", "pcl_pm"}) {
     EXPECT_LT(Bundle(pcl).insertion.x(), -10 * kMm) << pcl << ": posterior on the tibia";
