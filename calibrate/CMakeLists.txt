@@ -1,5 +1,8 @@
 # calibrate: fits of ligament, muscle and controller parameters with Ceres and NLopt.
 add_library(genu_calibrate
+  calibration.cc
+  objective.cc
   solvers.cc
+  spec.cc
 )
 target_link_libraries(genu_calibrate PUBLIC genu_sweep Ceres::ceres NLopt::nlopt)

@@ -4,6 +4,7 @@
 #include <ceres/version.h>
 #include <nlopt.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -35,7 +36,126 @@ double HalfSquaredNorm(const std::vector<double>& r) {
   return 0.5 * s;
 }
 
+// The perturbed points of a central-difference Jacobian: x + h e_i, x - h e_i per parameter,
+// each side clamped to the bounds.
+std::vector<std::vector<double>> PerturbedPoints(const std::vector<double>& x, const Bounds& bounds,
+                                                 double step) {
+  std::vector<std::vector<double>> points;
+  for (size_t i = 0; i < x.size(); ++i) {
+    std::vector<double> plus = x, minus = x;
+    plus[i] = x[i] + step;
+    minus[i] = x[i] - step;
+    if (!bounds.upper.empty()) plus[i] = std::min(plus[i], bounds.upper[i]);
+    if (!bounds.lower.empty()) minus[i] = std::max(minus[i], bounds.lower[i]);
+    points.push_back(plus);
+    points.push_back(minus);
+  }
+  return points;
+}
+
+class BatchedCost : public ceres::CostFunction {
+ public:
+  BatchedCost(const BatchResidualFunction* residuals, int n, int m, const Bounds* bounds,
+              double step, int* evaluations)
+      : residuals_(residuals), bounds_(bounds), step_(step), evaluations_(evaluations) {
+    mutable_parameter_block_sizes()->push_back(n);
+    set_num_residuals(m);
+  }
+  bool Evaluate(double const* const* parameters, double* out, double** jacobians) const override {
+    const int n = parameter_block_sizes()[0];
+    const int m = num_residuals();
+    const std::vector<double> x(parameters[0], parameters[0] + n);
+    std::vector<std::vector<double>> points{x};
+    const bool want_jacobian = jacobians && jacobians[0];
+    if (want_jacobian) {
+      for (std::vector<double>& p : PerturbedPoints(x, *bounds_, step_)) points.push_back(p);
+    }
+    const std::vector<std::vector<double>> r = (*residuals_)(points);
+    *evaluations_ += static_cast<int>(points.size());
+    for (const std::vector<double>& ri : r) {
+      if (static_cast<int>(ri.size()) != m) return false;
+      for (double v : ri) {
+        if (!std::isfinite(v)) return false;  // Ceres shrinks the step and tries again.
+      }
+    }
+    for (int k = 0; k < m; ++k) out[k] = r[0][k];
+    if (want_jacobian) {
+      for (int i = 0; i < n; ++i) {
+        const double h = points[1 + 2 * i][i] - points[2 + 2 * i][i];
+        for (int k = 0; k < m; ++k) {
+          jacobians[0][k * n + i] = h > 0 ? (r[1 + 2 * i][k] - r[2 + 2 * i][k]) / h : 0.0;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  const BatchResidualFunction* residuals_;
+  const Bounds* bounds_;
+  double step_;
+  int* evaluations_;
+};
+
+// Stops the solver once the evaluation budget is spent.
+class EvaluationBudget : public ceres::IterationCallback {
+ public:
+  EvaluationBudget(const int* evaluations, int max) : evaluations_(evaluations), max_(max) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return *evaluations_ >= max_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const int* evaluations_;
+  int max_;
+};
+
 }  // namespace
+
+std::vector<std::vector<double>> CentralJacobian(const BatchResidualFunction& residuals,
+                                                 const std::vector<double>& x, const Bounds& bounds,
+                                                 double step) {
+  const std::vector<std::vector<double>> points = PerturbedPoints(x, bounds, step);
+  const std::vector<std::vector<double>> r = residuals(points);
+  const size_t n = x.size();
+  const size_t m = r.empty() ? 0 : r[0].size();
+  std::vector<std::vector<double>> jacobian(m, std::vector<double>(n, 0.0));
+  for (size_t i = 0; i < n; ++i) {
+    const double h = points[2 * i][i] - points[2 * i + 1][i];
+    for (size_t k = 0; k < m; ++k) {
+      jacobian[k][i] = h > 0 ? (r[2 * i][k] - r[2 * i + 1][k]) / h : 0.0;
+    }
+  }
+  return jacobian;
+}
+
+FitResult FitCeresBatched(const BatchResidualFunction& residuals, int num_residuals,
+                          std::vector<double> x0, const Bounds& bounds, double step,
+                          int max_evaluations) {
+  FitResult result;
+  const int n = static_cast<int>(x0.size());
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      new BatchedCost(&residuals, n, num_residuals, &bounds, step, &result.evaluations), nullptr,
+      x0.data());
+  for (int i = 0; i < n; ++i) {
+    if (!bounds.lower.empty()) problem.SetParameterLowerBound(x0.data(), i, bounds.lower[i]);
+    if (!bounds.upper.empty()) problem.SetParameterUpperBound(x0.data(), i, bounds.upper[i]);
+  }
+  EvaluationBudget budget(&result.evaluations, max_evaluations);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 100;
+  options.logging_type = ceres::SILENT;
+  options.num_threads = 1;  // parallelism is in the batch
+  options.callbacks.push_back(&budget);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  result.x = x0;
+  result.cost = summary.final_cost;
+  result.message = summary.BriefReport();
+  return result;
+}
 
 FitResult FitCeres(const ResidualFunction& residuals, int num_residuals, std::vector<double> x0,
                    const Bounds& bounds) {

@@ -1,0 +1,315 @@
+#include "calibrate/calibration.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "calibrate/solvers.h"
+#include "results/h5.h"
+#include "sweep/record.h"
+
+namespace genu {
+namespace {
+
+using h5::Handle;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void Check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("HDF5: cannot write " + what);
+}
+
+// A contiguous 2-D double dataset rows x cols (row-major) with units and description.
+void WriteMatrix(hid_t parent, const std::string& name, const std::vector<double>& values,
+                 hsize_t rows, hsize_t cols, const std::string& units,
+                 const std::string& description) {
+  const hsize_t dims[2] = {rows, cols};
+  Handle space(H5Screate_simple(2, dims, nullptr));
+  Handle set(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.id(), H5P_DEFAULT,
+                        H5P_DEFAULT, H5P_DEFAULT));
+  if (!set.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
+  if (rows * cols > 0) {
+    Check(H5Dwrite(set.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          name);
+  }
+  h5::WriteStringAttribute(set.id(), "units", units);
+  h5::WriteStringAttribute(set.id(), "description", description);
+}
+
+void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::string>& values,
+                  const std::string& description) {
+  Handle type(H5Tcopy(H5T_C_S1));
+  H5Tset_size(type.id(), H5T_VARIABLE);
+  H5Tset_cset(type.id(), H5T_CSET_UTF8);
+  const hsize_t dims[1] = {values.size()};
+  Handle space(H5Screate_simple(1, dims, nullptr));
+  Handle set(H5Dcreate2(parent, name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT));
+  if (!set.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
+  std::vector<const char*> p;
+  for (const std::string& s : values) p.push_back(s.c_str());
+  if (!values.empty()) {
+    Check(H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), name);
+  }
+  h5::WriteStringAttribute(set.id(), "description", description);
+}
+
+void WriteNumbers(hid_t parent, const std::string& name, const std::vector<double>& values,
+                  const std::string& units, const std::string& description) {
+  h5::WriteChannel(parent, name, values, units, description);
+}
+
+double HalfSquaredNorm(const std::vector<double>& r) {
+  double s = 0.0;
+  for (double v : r) s += v * v;
+  return 0.5 * s;
+}
+
+}  // namespace
+
+void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<double>>& jacobian,
+                         int num_residuals, CalibResult& result) {
+  const int p = static_cast<int>(spec.parameters.size());
+  const int m = num_residuals;
+  Eigen::MatrixXd J(m, p);
+  for (int k = 0; k < m; ++k) {
+    for (int j = 0; j < p; ++j) J(k, j) = jacobian[k][j];
+  }
+  const Eigen::MatrixXd JtJ = J.transpose() * J;
+  const double s2 = m > p ? 2.0 * result.cost / (m - p) : kInf;
+  // (J^T J)^-1 by its eigen decomposition; directions with eigenvalues below a relative
+  // threshold are ones the data do not determine.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
+  const Eigen::VectorXd lambda = eig.eigenvalues();
+  const Eigen::MatrixXd V = eig.eigenvectors();
+  const double largest = lambda.size() ? lambda.maxCoeff() : 0.0;
+  Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(p, p);
+  std::vector<double> null_weight(p, 0.0);
+  for (int k = 0; k < p; ++k) {
+    if (largest > 0 && lambda(k) > 1e-12 * largest) {
+      inverse += V.col(k) * V.col(k).transpose() / lambda(k);
+    } else {
+      for (int j = 0; j < p; ++j) null_weight[j] += V(j, k) * V(j, k);
+    }
+  }
+  result.standard_error.assign(p, kInf);
+  result.correlation.assign(static_cast<size_t>(p) * p, std::numeric_limits<double>::quiet_NaN());
+  for (int j = 0; j < p; ++j) {
+    const CalibParameter& param = spec.parameters[j];
+    if (null_weight[j] > 1e-6) {
+      result.warnings.push_back(param.path +
+                                ": the data do not determine it (J^T J is singular in its "
+                                "direction; the targets do not change with it)");
+      continue;
+    }
+    result.standard_error[j] = param.scale * std::sqrt(std::max(0.0, s2 * inverse(j, j)));
+    const double relative = result.standard_error[j] / std::max(std::abs(result.values[j]), 1e-300);
+    if (!(relative <= kLargeRelativeStandardError)) {
+      std::ostringstream w;
+      w << param.path << ": standard error " << result.standard_error[j] << " is "
+        << 100.0 * relative << " % of its value " << result.values[j]
+        << ": the data determine it poorly";
+      result.warnings.push_back(w.str());
+    }
+  }
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < p; ++j) {
+      const double d = inverse(i, i) * inverse(j, j);
+      if (null_weight[i] > 1e-6 || null_weight[j] > 1e-6 || !(d > 0)) continue;
+      result.correlation[static_cast<size_t>(i) * p + j] = inverse(i, j) / std::sqrt(d);
+    }
+  }
+  for (int i = 0; i < p; ++i) {
+    for (int j = i + 1; j < p; ++j) {
+      const double c = result.correlation[static_cast<size_t>(i) * p + j];
+      if (std::abs(c) > kHighCorrelation) {
+        std::ostringstream w;
+        w << spec.parameters[i].path << " and " << spec.parameters[j].path << ": correlation " << c
+          << ": the data determine only a combination of the two";
+        result.warnings.push_back(w.str());
+      }
+    }
+  }
+}
+
+CalibResult RunCalibration(const CalibSpec& spec, int threads) {
+  CalibObjective objective(spec);
+  objective.set_threads(threads);
+  const int p = objective.num_parameters();
+  const int m = objective.num_residuals();
+  Bounds bounds;
+  for (const CalibParameter& param : spec.parameters) {
+    bounds.lower.push_back(param.lower / param.scale);
+    bounds.upper.push_back(param.upper / param.scale);
+  }
+  const BatchResidualFunction batch = [&](const std::vector<std::vector<double>>& xs) {
+    return objective.EvaluateScaled(xs, xs.size() > 1);
+  };
+  const ResidualFunction single = [&](const std::vector<double>& x) {
+    return objective.EvaluateScaled({x}, false)[0];
+  };
+  CalibResult result;
+  std::vector<double> best_x;
+  double best_cost = kInf;
+  const std::vector<std::vector<double>> starts = spec.StartPoints();
+  for (size_t s = 0; s < starts.size(); ++s) {
+    objective.set_start(static_cast<int>(s));
+    const std::vector<double> x0 = objective.ToScaled(starts[s]);
+    FitResult fit;
+    if (spec.solver == CalibSolver::kCeres) {
+      fit = FitCeresBatched(batch, m, x0, bounds, spec.difference_step, spec.max_evaluations);
+    } else {
+      fit = FitNlopt(single, x0, bounds, CalibSolverName(spec.solver), spec.max_evaluations);
+    }
+    result.messages.push_back(fit.message);
+    result.start_cost.push_back(fit.cost);
+    if (fit.cost < best_cost || best_x.empty()) {
+      best_cost = fit.cost;
+      best_x = fit.x;
+      result.best_start = static_cast<int>(s);
+    }
+  }
+  // The optimum once more (its series and status), then the Jacobian there.
+  objective.set_start(result.best_start);
+  result.values = objective.FromScaled(best_x);
+  const TargetSeries series = objective.Simulate(result.values);
+  const std::vector<double> r = objective.Residuals(series);
+  result.cost = HalfSquaredNorm(r);
+  result.status_code = series.status_code;
+  result.reason = series.reason;
+  if (series.status_code != kVariantCompleted) {
+    result.warnings.push_back("the run at the optimum did not complete (" + series.reason +
+                              "): every start failed");
+  }
+  for (size_t t = 0; t < spec.targets.size(); ++t) {
+    const CalibTarget& target = spec.targets[t];
+    TargetFit f;
+    f.name = target.name;
+    f.channel = target.channel;
+    f.units = objective.target_units()[t];
+    f.activity_pct = target.activity_pct;
+    f.measured = target.values;
+    f.simulated = series.simulated[t];
+    double sum = 0.0, peak = 0.0;
+    for (size_t i = 0; i < f.measured.size(); ++i) {
+      const double e = f.simulated[i] - f.measured[i];
+      sum += e * e;
+      peak = std::max(peak, std::abs(e));
+      if (!std::isfinite(e)) peak = kInf;
+    }
+    f.rms_error = f.measured.empty() ? 0.0 : std::sqrt(sum / f.measured.size());
+    f.peak_error = peak;
+    result.targets.push_back(std::move(f));
+  }
+  const std::vector<std::vector<double>> jacobian =
+      CentralJacobian(batch, best_x, bounds, spec.difference_step);
+  ParameterStatistics(spec, jacobian, m, result);
+  result.history = objective.history();
+  result.evaluations = static_cast<int>(result.history.size()) + 1;
+  (void)p;
+  return result;
+}
+
+std::string OverrideToml(const CalibSpec& spec, const CalibResult& result) {
+  std::ostringstream out;
+  out << "# Calibrated by genu calibrate from " << spec.source << " (solver "
+      << CalibSolverName(spec.solver) << ", cost " << result.cost << ").\n";
+  out << "# Merge over the base configuration"
+      << (spec.base.empty() ? " (the embedded defaults)" : " " + spec.base) << ".\n";
+  if (!spec.sets.empty()) {
+    out << "# The fixed overrides of the calibration:\n";
+    for (const std::string& s : spec.sets) {
+      const size_t eq = s.find('=');
+      out << s.substr(0, eq) << " = " << s.substr(eq + 1) << "\n";
+    }
+  }
+  out << "# The calibrated parameters (standard error in the comment):\n";
+  for (size_t j = 0; j < spec.parameters.size(); ++j) {
+    out << spec.parameters[j].path << " = " << CalibNumberText(result.values[j]);
+    if (j < result.standard_error.size()) out << "  # +- " << result.standard_error[j];
+    out << "\n";
+  }
+  return out.str();
+}
+
+void WriteCalibFile(const std::string& path, const CalibSpec& spec, const CalibResult& result) {
+  Handle file = h5::OpenFile(path, h5::Mode::kCreate);
+  Handle root = h5::OpenGroup(file.id(), "calibration", true);
+  h5::WriteStringAttribute(root.id(), "source", spec.source);
+  h5::WriteStringAttribute(root.id(), "specification", spec.text);
+  h5::WriteStringAttribute(root.id(), "base", spec.base);
+  h5::WriteStringAttribute(root.id(), "solver", CalibSolverName(spec.solver));
+  std::string messages;
+  for (const std::string& m : result.messages) messages += (messages.empty() ? "" : "\n") + m;
+  h5::WriteStringAttribute(root.id(), "solver_messages", messages);
+  h5::WriteStringAttribute(root.id(), "status",
+                           result.status_code == kVariantCompleted ? "completed" : "failed");
+  h5::WriteStringAttribute(root.id(), "override_toml", OverrideToml(spec, result));
+  WriteStrings(root.id(), "warnings", result.warnings,
+               "parameters the data do not determine (large standard error, |correlation| > "
+               "0.95, singular J^T J)");
+  WriteNumbers(root.id(), "cost", {result.cost}, "1",
+               "0.5 sum of squared weighted residuals at the optimum");
+  WriteNumbers(root.id(), "start_cost", result.start_cost, "1", "best cost reached per start");
+
+  const size_t p = spec.parameters.size();
+  Handle params = h5::OpenGroup(root.id(), "parameters", true);
+  std::vector<std::string> paths;
+  std::vector<double> lower, upper, start, scale;
+  for (const CalibParameter& param : spec.parameters) {
+    paths.push_back(param.path);
+    lower.push_back(param.lower);
+    upper.push_back(param.upper);
+    start.push_back(param.start);
+    scale.push_back(param.scale);
+  }
+  WriteStrings(params.id(), "path", paths,
+               "configuration key of each parameter (units in the name)");
+  WriteNumbers(params.id(), "value", result.values, "parameter units", "calibrated value");
+  WriteNumbers(params.id(), "standard_error", result.standard_error, "parameter units",
+               "standard error from s^2 (J^T J)^-1 at the optimum (inf: not determined)");
+  WriteNumbers(params.id(), "lower", lower, "parameter units", "lower bound");
+  WriteNumbers(params.id(), "upper", upper, "parameter units", "upper bound");
+  WriteNumbers(params.id(), "start", start, "parameter units", "start value (first start)");
+  WriteNumbers(params.id(), "scale", scale, "parameter units", "the solvers see value / scale");
+  WriteMatrix(params.id(), "correlation", result.correlation, p, p, "1",
+              "parameter correlations from (J^T J)^-1 at the optimum (NaN: not determined)");
+
+  Handle history = h5::OpenGroup(root.id(), "history", true);
+  const size_t n = result.history.size();
+  std::vector<double> x, cost, start_index, status, jac;
+  for (const Evaluation& e : result.history) {
+    x.insert(x.end(), e.values.begin(), e.values.end());
+    cost.push_back(e.cost);
+    start_index.push_back(e.start);
+    status.push_back(e.status_code);
+    jac.push_back(e.jacobian ? 1.0 : 0.0);
+  }
+  WriteMatrix(history.id(), "parameters", x, n, p, "parameter units",
+              "parameter vector of each evaluation, in evaluation order");
+  WriteNumbers(history.id(), "cost", cost, "1", "0.5 |weighted residuals|^2 of each evaluation");
+  WriteNumbers(history.id(), "start", start_index, "1", "the start each evaluation belongs to");
+  WriteNumbers(
+      history.id(), "status_code", status, "1",
+      "0 completed, 1 ended abnormally, 2 refused (failed candidates get large residuals)");
+  WriteNumbers(history.id(), "jacobian", jac, "1",
+               "1 for a perturbed point of a finite-difference Jacobian, 0 for a trial point");
+
+  Handle targets = h5::OpenGroup(root.id(), "targets", true);
+  for (const TargetFit& t : result.targets) {
+    Handle g = h5::OpenGroup(targets.id(), t.name, true);
+    h5::WriteStringAttribute(g.id(), "channel", t.channel);
+    h5::WriteStringAttribute(g.id(), "units", t.units);
+    WriteNumbers(g.id(), "activity_pct", t.activity_pct, "%", "activity % of the measured points");
+    WriteNumbers(g.id(), "measured", t.measured, t.units, "measured values");
+    WriteNumbers(g.id(), "simulated", t.simulated, t.units,
+                 "simulated " + t.channel + " at the optimum, interpolated onto activity_pct");
+    WriteNumbers(g.id(), "rms_error", {t.rms_error}, t.units, "RMS of simulated - measured");
+    WriteNumbers(g.id(), "peak_error", {t.peak_error}, t.units, "largest |simulated - measured|");
+  }
+}
+
+}  // namespace genu

@@ -1,0 +1,143 @@
+#include "calibrate/objective.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+#include "engine/model_builder.h"
+#include "engine/simulate.h"
+#include "sweep/parallel.h"
+#include "sweep/record.h"
+
+namespace genu {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+double InterpolateAt(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  if (x.empty() || x.size() != y.size()) return kNaN;
+  if (at < x.front() - 1e-9 || at > x.back() + 1e-9) return kNaN;
+  const auto it = std::upper_bound(x.begin(), x.end(), at);
+  if (it == x.begin()) return y.front();
+  if (it == x.end()) return y.back();
+  const size_t j = static_cast<size_t>(it - x.begin()) - 1;
+  if (x[j + 1] == x[j]) return y[j];
+  const double w = std::clamp((at - x[j]) / (x[j + 1] - x[j]), 0.0, 1.0);
+  return y[j] + w * (y[j + 1] - y[j]);
+}
+
+CalibObjective::CalibObjective(const CalibSpec& spec) : spec_(spec), base_(spec.BaseConfig()) {
+  const Model model = BuildModel(base_);
+  const std::vector<Channel> channels = DeclareChannels(model);
+  std::vector<std::string> problems;
+  for (const CalibTarget& t : spec_.targets) {
+    const auto it = std::find_if(channels.begin(), channels.end(),
+                                 [&](const Channel& c) { return c.name == t.channel; });
+    if (it == channels.end()) {
+      problems.push_back(spec_.source + ": calibrate.targets." + t.name + ".channel = \"" +
+                         t.channel +
+                         "\": the model records no such channel (genu simulate writes them; "
+                         "docs/results.md lists them)");
+      target_units_.push_back("");
+    } else {
+      target_units_.push_back(it->units);
+    }
+    double largest = 1.0;
+    for (double v : t.values) largest = std::max(largest, std::abs(v));
+    failure_residual_.push_back(kFailedCandidateResidual * t.weight * largest);
+    num_residuals_ += static_cast<int>(t.values.size());
+  }
+  if (!problems.empty()) {
+    std::string all;
+    for (const std::string& p : problems) all += (all.empty() ? "" : "\n") + p;
+    throw ConfigError(all);
+  }
+}
+
+std::vector<double> CalibObjective::ToScaled(const std::vector<double>& values) const {
+  std::vector<double> x(values.size());
+  for (size_t j = 0; j < values.size(); ++j) x[j] = values[j] / spec_.parameters[j].scale;
+  return x;
+}
+
+std::vector<double> CalibObjective::FromScaled(const std::vector<double>& x) const {
+  std::vector<double> v(x.size());
+  for (size_t j = 0; j < x.size(); ++j) v[j] = x[j] * spec_.parameters[j].scale;
+  return v;
+}
+
+TargetSeries CalibObjective::Simulate(const std::vector<double>& values) const {
+  TargetSeries out;
+  out.simulated.resize(spec_.targets.size());
+  for (size_t t = 0; t < spec_.targets.size(); ++t) {
+    out.simulated[t].assign(spec_.targets[t].values.size(), kNaN);
+  }
+  SimulationResult result;
+  try {
+    const Model model = BuildModel(spec_.CandidateConfig(base_, values));
+    result = genu::Simulate(model);
+  } catch (const std::exception& e) {
+    out.status_code = kVariantRefused;
+    out.reason = e.what();
+    return out;
+  }
+  out.status_code = result.status == RunStatus::kCompleted ? kVariantCompleted : kVariantAbnormal;
+  out.reason = result.reason;
+  const Channel* pct = result.Find("activity_pct");
+  for (size_t t = 0; t < spec_.targets.size(); ++t) {
+    const Channel* ch = result.Find(spec_.targets[t].channel);
+    if (!pct || !ch) continue;
+    for (size_t i = 0; i < spec_.targets[t].activity_pct.size(); ++i) {
+      out.simulated[t][i] =
+          InterpolateAt(pct->values, ch->values, spec_.targets[t].activity_pct[i]);
+    }
+  }
+  return out;
+}
+
+std::vector<double> CalibObjective::Residuals(const TargetSeries& series) const {
+  std::vector<double> r;
+  r.reserve(num_residuals_);
+  const bool failed = series.status_code != kVariantCompleted;
+  for (size_t t = 0; t < spec_.targets.size(); ++t) {
+    const CalibTarget& target = spec_.targets[t];
+    for (size_t i = 0; i < target.values.size(); ++i) {
+      const double sim = series.simulated[t][i];
+      // A failed run, or a point it did not reach, is a large finite residual: the solvers
+      // step back rather than stop.
+      r.push_back(failed || !std::isfinite(sim) ? failure_residual_[t]
+                                                : target.weight * (sim - target.values[i]));
+    }
+  }
+  return r;
+}
+
+std::vector<std::vector<double>> CalibObjective::EvaluateScaled(
+    const std::vector<std::vector<double>>& xs, bool jacobian) {
+  std::vector<Evaluation> batch = ParallelMap(xs.size(), threads_, [&](std::size_t i) {
+    Evaluation e;
+    e.values = FromScaled(xs[i]);
+    const TargetSeries s = Simulate(e.values);
+    e.residuals = Residuals(s);
+    e.status_code = s.status_code;
+    e.reason = s.reason;
+    double sum = 0.0;
+    for (double v : e.residuals) sum += v * v;
+    e.cost = 0.5 * sum;
+    return e;
+  });
+  std::vector<std::vector<double>> out;
+  out.reserve(batch.size());
+  for (Evaluation& e : batch) {
+    e.start = start_;
+    e.jacobian = jacobian;
+    out.push_back(e.residuals);
+    history_.push_back(std::move(e));
+  }
+  return out;
+}
+
+}  // namespace genu

@@ -1,0 +1,80 @@
+// The calibration objective: one evaluation runs the candidate's simulation and returns, per
+// target and measured point, weight * (simulated - measured), the simulated channel
+// interpolated onto the target's activity-% axis. The solvers see scaled parameters
+// x = value / scale. A candidate that is refused (bad parameter, model error) or ends
+// abnormally gives large finite residuals, never an exception. Batches of candidates (the 2p
+// perturbations of a central-difference Jacobian) run in parallel with oneTBB, each depending
+// only on its parameters, so the results do not depend on the thread count.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calibrate/spec.h"
+#include "engine/config.h"
+
+namespace genu {
+
+// The residual a failed candidate gets at every point, in units of the target's weight times
+// its largest measured magnitude (at least 1).
+inline constexpr double kFailedCandidateResidual = 1e3;
+
+struct Evaluation {
+  std::vector<double> values;     // parameter units
+  std::vector<double> residuals;  // weighted
+  double cost = 0.0;              // 0.5 |r|^2
+  int status_code = 0;            // kVariantCompleted / kVariantAbnormal / kVariantRefused
+  std::string reason;             // why a candidate failed
+  int start = 0;                  // which start of a multi-start fit
+  bool jacobian = false;          // a perturbation of a finite-difference Jacobian
+};
+
+// The simulated target series of one run.
+struct TargetSeries {
+  std::vector<std::vector<double>> simulated;  // [target][point], NaN where not reached
+  int status_code = 0;
+  std::string reason;
+};
+
+class CalibObjective {
+ public:
+  // Throws ConfigError for a bad base configuration, a parameter that is not a numeric key or
+  // a target channel the model does not record (listing every problem).
+  explicit CalibObjective(const CalibSpec& spec);
+
+  const CalibSpec& spec() const { return spec_; }
+  int num_parameters() const { return static_cast<int>(spec_.parameters.size()); }
+  int num_residuals() const { return num_residuals_; }
+  const std::vector<std::string>& target_units() const { return target_units_; }
+
+  std::vector<double> ToScaled(const std::vector<double>& values) const;
+  std::vector<double> FromScaled(const std::vector<double>& x) const;
+
+  // Runs the simulation of one candidate (parameter units); never throws.
+  TargetSeries Simulate(const std::vector<double>& values) const;
+  // Weighted residuals of a simulated series (large finite values for a failed run).
+  std::vector<double> Residuals(const TargetSeries& series) const;
+
+  // Evaluates candidates given in scaled units on `threads` workers (0 = all cores) and
+  // appends them to the history in order.
+  std::vector<std::vector<double>> EvaluateScaled(const std::vector<std::vector<double>>& xs,
+                                                  bool jacobian);
+  void set_threads(int threads) { threads_ = threads; }
+  void set_start(int start) { start_ = start; }
+  const std::vector<Evaluation>& history() const { return history_; }
+
+ private:
+  CalibSpec spec_;
+  Config base_;
+  std::vector<std::string> target_units_;
+  std::vector<double> failure_residual_;  // per target
+  int num_residuals_ = 0;
+  int threads_ = 0;
+  int start_ = 0;
+  std::vector<Evaluation> history_;
+};
+
+// Linear interpolation of (x, y) at `at` (x increasing); NaN outside [x.front(), x.back()].
+double InterpolateAt(const std::vector<double>& x, const std::vector<double>& y, double at);
+
+}  // namespace genu

@@ -1,0 +1,64 @@
+// A calibration specification (docs/calibration.md): a base run configuration, fixed
+// overrides, the parameters to fit (numeric configuration paths, like sweep factors, with
+// bounds, start and scale) and the targets (a simulated channel against a measured series over
+// activity %), read from TOML.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/config.h"
+
+namespace genu {
+
+struct CalibParameter {
+  std::string path;  // a numeric configuration key
+  double lower = 0.0, upper = 0.0, start = 0.0;
+  double scale = 1.0;  // the solvers see x = value / scale
+};
+
+struct CalibTarget {
+  std::string name;
+  std::string channel;  // a simulated channel, e.g. "tf_total_force_N"
+  double weight = 1.0;  // residual = weight * (simulated - measured), per point
+  std::vector<double> activity_pct, values;  // the measured series, activity_pct increasing
+  std::string origin;                        // "inline" or the CSV file it was read from
+};
+
+enum class CalibSolver { kCeres, kBobyqa, kCrs2, kIsres, kDirect };
+const char* CalibSolverName(CalibSolver solver);
+
+struct CalibSpec {
+  std::string source;             // the file it was read from
+  std::string text;               // its TOML text, stored in the result file
+  std::string base;               // base run configuration file ("" = the embedded defaults)
+  std::vector<std::string> sets;  // "path=value" applied before the parameters, in order
+  CalibSolver solver = CalibSolver::kCeres;
+  int max_evaluations = 200;      // simulations per start (a Ceres Jacobian costs 2p of them)
+  std::uint64_t seed = 1;         // of the Latin hypercube of further starts
+  int starts = 1;                 // 1: the parameters' start; n > 1 adds n - 1 hypercube points
+  double difference_step = 1e-2;  // central-difference step in scaled units (x = value/scale)
+  std::vector<CalibParameter> parameters;  // in path order
+  std::vector<CalibTarget> targets;        // in name order
+
+  // The base configuration with the fixed overrides, every parameter checked to be an
+  // existing numeric key (throws ConfigError listing every problem).
+  Config BaseConfig() const;
+  // The base with the parameters set to `values` (in parameter units, not scaled).
+  Config CandidateConfig(const Config& base, const std::vector<double>& values) const;
+  // The start points (parameter units): the parameters' start, then starts - 1 points of a
+  // seeded Latin hypercube over the bounds.
+  std::vector<std::vector<double>> StartPoints() const;
+};
+
+// Reads a calibration specification. Throws ConfigError naming the file, the key, the value
+// and the rule, listing every problem.
+CalibSpec LoadCalibSpec(const std::string& path);
+CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
+                         const std::string& directory);
+
+// Numbers written so that they read back to the same double.
+std::string CalibNumberText(double v);
+
+}  // namespace genu

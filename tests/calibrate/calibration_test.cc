@@ -1,0 +1,216 @@
+// The calibration core on a short bend (0 -> 20 deg in 0.6 s): the CALIB.toml format and its
+// errors, the objective (interpolation, failing candidates) and the parameter statistics.
+// identifiability_test.cc has the fits.
+#include "calibrate/calibration.h"
+
+#include "tests/calibrate/fixture.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "results/h5.h"
+#include "sweep/designs.h"
+#include "sweep/record.h"
+
+namespace genu {
+namespace {
+
+using calib_test::kMclAnterior;
+using calib_test::kMclPosterior;
+using calib_test::SpecText;
+
+TEST(CalibrationStatistics, CorrelatedAndUndeterminedParametersAreFlagged) {
+  CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
+  CalibResult r;
+  r.values = {27.9, 21.1};
+  r.cost = 1.0;
+  // Columns nearly parallel: only a combination of the two is determined.
+  ParameterStatistics(spec, {{1.0, 1.0}, {1.0, 1.001}, {2.0, 2.0}}, 3, r);
+  ASSERT_EQ(r.correlation.size(), 4u);
+  EXPECT_NEAR(r.correlation[0], 1.0, 1e-12);
+  EXPECT_GT(std::abs(r.correlation[1]), 0.95);
+  bool flagged = false;
+  for (const std::string& w : r.warnings) flagged = flagged || w.find("correlation") != w.npos;
+  EXPECT_TRUE(flagged);
+  // A column of zeros: the targets do not change with the second parameter.
+  CalibResult z;
+  z.values = {27.9, 21.1};
+  z.cost = 1.0;
+  ParameterStatistics(spec, {{1.0, 0.0}, {2.0, 0.0}, {3.0, 0.0}}, 3, z);
+  EXPECT_TRUE(std::isfinite(z.standard_error[0]));
+  // By hand: J^T J = 14, s^2 = 2 * 1 / (3 - 2) = 2, so the scaled SE is sqrt(2 / 14), times
+  // the scale 27.9.
+  EXPECT_NEAR(z.standard_error[0], 27.9 * std::sqrt(2.0 / 14.0), 1e-9);
+  EXPECT_TRUE(std::isinf(z.standard_error[1]));
+  bool undetermined = false;
+  for (const std::string& w : z.warnings) {
+    undetermined =
+        undetermined || (w.find(kMclPosterior) != w.npos && w.find("do not determine") != w.npos);
+  }
+  EXPECT_TRUE(undetermined);
+}
+
+TEST(CalibrationObjective, FailingCandidateGivesLargeFiniteResiduals) {
+  CalibSpec spec = ParseCalibSpec(SpecText("bobyqa", 27.9, 21.1, 3), "calib.toml", "");
+  spec.parameters[0].lower = -10.0;
+  const CalibObjective objective(spec);
+  // A negative stiffness is refused by the model builder.
+  const TargetSeries s = objective.Simulate({-1.0, 21.1});
+  EXPECT_EQ(s.status_code, kVariantRefused);
+  EXPECT_FALSE(s.reason.empty());
+  const std::vector<double> r = objective.Residuals(s);
+  ASSERT_EQ(static_cast<int>(r.size()), objective.num_residuals());
+  EXPECT_EQ(r.size(), 21u);
+  for (double v : r) {
+    EXPECT_TRUE(std::isfinite(v));
+    EXPECT_GE(v, kFailedCandidateResidual);
+  }
+  // A whole fit starting on a refused candidate runs to its budget without throwing.
+  spec.parameters[0].start = -1.0;
+  CalibResult fit;
+  EXPECT_NO_THROW(fit = RunCalibration(spec, 0));
+  ASSERT_FALSE(fit.history.empty());
+  EXPECT_EQ(fit.history.front().status_code, kVariantRefused);
+}
+
+TEST(CalibrationObjective, InterpolatesOntoTheTargetAxis) {
+  const std::vector<double> x = {0.0, 10.0, 40.0}, y = {1.0, 3.0, 0.0};
+  EXPECT_DOUBLE_EQ(InterpolateAt(x, y, 5.0), 2.0);
+  EXPECT_DOUBLE_EQ(InterpolateAt(x, y, 30.0), 1.0);
+  EXPECT_DOUBLE_EQ(InterpolateAt(x, y, 40.0), 0.0);
+  EXPECT_TRUE(std::isnan(InterpolateAt(x, y, 41.0)));
+}
+
+std::string ErrorOf(const std::string& text, const std::string& directory = "") {
+  try {
+    ParseCalibSpec(text, "bad.toml", directory);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CalibrationSpec, ReportsEveryProblemWithFileKeyValueAndRule) {
+  const std::string e = ErrorOf(R"(
+[calibrate]
+solver = "simplex"
+starts = 0
+colour = "red"
+[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
+lower = 50.0
+upper = 10.0
+start = 30.0
+[calibrate.parameters."subject.ligaments.mcl_deep.stiffness_n_per_mm"]
+lower = 10.0
+upper = 100.0
+start = 300.0
+scale = -1.0
+[calibrate.targets.tf]
+channel = "tf_total_force_N"
+activity_pct = [0, 50, 40]
+values = [1, 2]
+)");
+  EXPECT_NE(e.find("bad.toml: calibrate.solver: \"simplex\": valid solvers are ceres, bobyqa"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("bad.toml: calibrate.starts: 0: must be a whole number"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("calibrate.colour: unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("lower = 50, upper = 10: needs lower < upper"), std::string::npos) << e;
+  EXPECT_NE(e.find("mcl_deep.stiffness_n_per_mm\".start: 300: must lie within [10, 100]"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find(".scale: -1: must be > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("calibrate.targets.tf.values: 2 values for 3 activity_pct points"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("calibrate.targets.tf.activity_pct: point 3 = 40: must increase strictly"),
+            std::string::npos)
+      << e;
+}
+
+TEST(CalibrationSpec, MissingPiecesAndCsvProblemsAreNamed) {
+  EXPECT_NE(ErrorOf("[calibrate]\n").find("calibrate.parameters: at least one parameter"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("x = 1\n").find("bad.toml: no [calibrate] table"), std::string::npos);
+  EXPECT_NE(ErrorOf("[calibrate\n").find("bad.toml:1"), std::string::npos);
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "genu_calibration_spec_test").string();
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream out(dir + "/measured.csv");
+    out << "pct,force_N\n0,10\n50,20\n100,30\n";
+  }
+  const std::string head = R"(
+[calibrate]
+[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
+lower = 10.0
+upper = 400.0
+start = 180.0
+[calibrate.targets.tf]
+channel = "tf_total_force_N"
+csv = "measured.csv"
+x_column = "pct"
+)";
+  const std::string missing = ErrorOf(head + "y_column = \"force\"\n", dir);
+  EXPECT_NE(missing.find("bad.toml: calibrate.targets.tf.csv: \"measured.csv\""), std::string::npos)
+      << missing;
+  EXPECT_NE(missing.find("force"), std::string::npos) << missing;
+  const CalibSpec ok = ParseCalibSpec(head + "y_column = \"force_N\"\n", "ok.toml", dir);
+  ASSERT_EQ(ok.targets.size(), 1u);
+  EXPECT_EQ(ok.targets[0].activity_pct, (std::vector<double>{0, 50, 100}));
+  EXPECT_EQ(ok.targets[0].values, (std::vector<double>{10, 20, 30}));
+  EXPECT_EQ(ok.parameters[0].scale, 180.0);  // the start when no scale is given
+  EXPECT_EQ(ok.StartPoints().size(), 1u);
+}
+
+TEST(CalibrationSpec, UnknownKeysAndChannelsAreConfigErrors) {
+  CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
+  spec.parameters[0].path = "subject.ligaments.mcl_anterior.stifness_n_per_mm";
+  spec.targets[0].channel = "ligament_mcl_front_force_N";
+  try {
+    CalibObjective objective(spec);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("calib.toml: calibrate.parameters.\"subject.ligaments.mcl_anterior."
+                     "stifness_n_per_mm\": no such configuration key"),
+              std::string::npos)
+        << m;
+  }
+  spec.parameters[0].path = kMclAnterior;
+  try {
+    CalibObjective objective(spec);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibrate.targets.mcl_anterior.channel = "
+                                         "\"ligament_mcl_front_force_N\": the model records no "
+                                         "such channel"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(CalibrationSpec, MultiStartPointsAreSeededAndWithinBounds) {
+  CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
+  spec.starts = 5;
+  spec.seed = 7;
+  const auto a = spec.StartPoints();
+  const auto b = spec.StartPoints();
+  ASSERT_EQ(a.size(), 5u);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a[0], (std::vector<double>{27.9, 21.1}));
+  for (const auto& p : a) {
+    for (size_t j = 0; j < p.size(); ++j) {
+      EXPECT_GE(p[j], spec.parameters[j].lower);
+      EXPECT_LE(p[j], spec.parameters[j].upper);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace genu
