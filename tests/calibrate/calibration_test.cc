@@ -6,6 +6,7 @@
 #include "tests/calibrate/fixture.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -138,8 +139,9 @@ TEST(CalibrationSpec, MissingPiecesAndCsvProblemsAreNamed) {
             std::string::npos);
   EXPECT_NE(ErrorOf("x = 1\n").find("bad.toml: no [calibrate] table"), std::string::npos);
   EXPECT_NE(ErrorOf("[calibrate\n").find("bad.toml:1"), std::string::npos);
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "genu_calibration_spec_test").string();
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("genu_calibration_spec_" + std::to_string(::getpid())))
+                              .string();
   std::filesystem::create_directories(dir);
   {
     std::ofstream out(dir + "/measured.csv");
