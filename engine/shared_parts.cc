@@ -1,5 +1,7 @@
 #include "engine/shared_parts.h"
 
+#include <variant>
+
 namespace genu {
 
 SharedParts::Geometry SharedParts::ImplantGeometry(
@@ -42,7 +44,10 @@ std::string SharedParts::ImplantGeometryKey(const Config& config) {
         path.rfind("implant.material.", 0) == 0) {
       continue;
     }
-    key += path + "=" + config.Text(path) + "\n";
+    key += path + "=" + config.Text(path);
+    // A relative file name resolves against the file that set it: that file is part of it.
+    if (std::holds_alternative<std::string>(entry.value)) key += " @" + entry.source;
+    key += "\n";
   }
   return key;
 }

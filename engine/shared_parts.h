@@ -31,7 +31,8 @@ class SharedParts {
   std::size_t builds() const { return builds_; }  // how many geometries were built
 
   // The key of the implant geometry a configuration describes: every implant.* key but the
-  // placement and material ones, as text.
+  // placement and material ones, as text (string values with the file that set them, since a
+  // relative STL path resolves against it).
   static std::string ImplantGeometryKey(const Config& config);
 
  private:

@@ -154,16 +154,16 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     if (!IsSweepFile(o.output)) {
       throw ConfigError(o.output + ": exists and is not a genu sweep file (choose another output)");
     }
-    SweepContents c = ReadSweepFile(o.output);
-    if (c.header.identity != identity || c.header.shard != shard) {
-      throw ConfigError(o.output + ": holds another sweep (identity " + c.header.identity +
-                        ", shard " + c.header.shard + "; this one " + identity + ", shard " +
-                        shard + "): choose another output or remove it");
+    SweepState c = ReadSweepState(o.output);
+    if (c.identity != identity || c.shard != shard) {
+      throw ConfigError(o.output + ": holds another sweep (identity " + c.identity + ", shard " +
+                        c.shard + "; this one " + identity + ", shard " + shard +
+                        "): choose another output or remove it");
     }
     // Variants finished after the last checkpoint of the interrupted run.
     if (fs::exists(journal_path)) {
       Checkpoint(o.output, journal_path);
-      c = ReadSweepFile(o.output);
+      c = ReadSweepState(o.output);
     }
     for (size_t i = 0; i < rows.size(); ++i) {
       if (c.status_code[i] != kVariantPending) {
@@ -276,7 +276,7 @@ void MergeSweepFiles(const std::vector<std::string>& inputs, const std::string& 
   std::vector<SweepContents> shards;
   for (const std::string& in : inputs) {
     if (!IsSweepFile(in)) throw ConfigError(in + ": not a genu sweep file");
-    shards.push_back(ReadSweepFile(in));
+    shards.push_back(ReadSweepFile(in));  // the header, to write the merged file's
     if (shards.back().header.identity != shards.front().header.identity) {
       throw ConfigError(in + ": belongs to another sweep than " + inputs.front() + " (identity " +
                         shards.back().header.identity + " vs " + shards.front().header.identity +

@@ -278,6 +278,23 @@ SweepContents ReadSweepFile(const std::string& path) {
   return out;
 }
 
+SweepState ReadSweepState(const std::string& path) {
+  Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
+  if (!h5::Exists(file.id(), "sweep")) throw std::runtime_error(path + ": not a genu sweep file");
+  Handle g = h5::OpenGroup(file.id(), "sweep", false);
+  SweepState out;
+  out.identity = h5::ReadStringAttribute(g.id(), "identity");
+  out.shard = h5::ReadStringAttribute(g.id(), "shard");
+  Handle set(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));
+  Handle space(H5Dget_space(set.id()));
+  out.status_code.resize(static_cast<size_t>(H5Sget_simple_extent_npoints(space.id())));
+  if (!out.status_code.empty()) {
+    Check(H5Dread(set.id(), H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.status_code.data()),
+          "read status_code");
+  }
+  return out;
+}
+
 std::vector<std::vector<double>> ReadSweepChannel(const std::string& path,
                                                   const std::string& channel) {
   Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);

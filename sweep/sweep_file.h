@@ -41,6 +41,12 @@ struct SweepContents {
 };
 // Everything but the channels.
 SweepContents ReadSweepFile(const std::string& path);
+// What resuming needs, without the outcomes: identity, shard and status codes.
+struct SweepState {
+  std::string identity, shard;
+  std::vector<int> status_code;
+};
+SweepState ReadSweepState(const std::string& path);
 // One channel of every variant: [variant][point].
 std::vector<std::vector<double>> ReadSweepChannel(const std::string& path,
                                                   const std::string& channel);

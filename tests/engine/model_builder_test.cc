@@ -139,5 +139,16 @@ TEST(SharedParts, PlacementVariantsShareOneImplantGeometryAndBuildTheSameModel) 
   EXPECT_NE(ma.contacts[0].cloud.y, mc.contacts[0].cloud.y);
 }
 
+TEST(SharedParts, TheGeometryKeyHoldsTheFileThatSetARelativePath) {
+  Config a = Config::Defaults(), b = Config::Defaults();
+  a.MergeToml("[implant]\ntype = \"pcr\"\n", "one/knee.toml", false);
+  b.MergeToml("[implant]\ntype = \"pcr\"\n", "two/knee.toml", false);
+  EXPECT_NE(SharedParts::ImplantGeometryKey(a), SharedParts::ImplantGeometryKey(b));
+  Config c = Config::Defaults();
+  c.Set("implant.placement.tibial_slope_deg=2");
+  EXPECT_EQ(SharedParts::ImplantGeometryKey(c),
+            SharedParts::ImplantGeometryKey(Config::Defaults()));
+}
+
 }  // namespace
 }  // namespace genu
