@@ -65,13 +65,27 @@ class BatchedCost : public ceres::CostFunction {
     const int n = parameter_block_sizes()[0];
     const int m = num_residuals();
     const std::vector<double> x(parameters[0], parameters[0] + n);
-    std::vector<std::vector<double>> points{x};
+    // The point itself (Ceres asks again for the Jacobian at a point it has just accepted, so
+    // the last one is remembered), then, when asked, the 2n perturbations as one batch.
+    std::vector<std::vector<double>> r;
+    if (x == last_x_) {
+      r.push_back(last_r_);
+      --*evaluations_;
+    } else {
+      r = (*residuals_)({x});
+      last_x_ = x;
+      last_r_ = r.empty() ? std::vector<double>() : r[0];
+    }
     const bool want_jacobian = jacobians && jacobians[0];
+    std::vector<std::vector<double>> points{x};
     if (want_jacobian) {
       for (std::vector<double>& p : PerturbedPoints(x, *bounds_, step_)) points.push_back(p);
+      const std::vector<std::vector<double>> perturbed =
+          (*residuals_)(std::vector<std::vector<double>>(points.begin() + 1, points.end()));
+      r.insert(r.end(), perturbed.begin(), perturbed.end());
     }
-    const std::vector<std::vector<double>> r = (*residuals_)(points);
     *evaluations_ += static_cast<int>(points.size());
+    if (r.size() != points.size()) return false;
     for (const std::vector<double>& ri : r) {
       if (static_cast<int>(ri.size()) != m) return false;
       for (double v : ri) {
@@ -95,6 +109,7 @@ class BatchedCost : public ceres::CostFunction {
   const Bounds* bounds_;
   double step_;
   int* evaluations_;
+  mutable std::vector<double> last_x_, last_r_;
 };
 
 // Stops the solver once the evaluation budget is spent.

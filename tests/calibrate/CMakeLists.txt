@@ -1,2 +1,3 @@
 genu_test(calibrate_tests SOURCES solvers_test.cc LIBS genu_calibrate LABELS unit)
 genu_test(calibration_tests SOURCES calibration_test.cc LIBS genu_calibrate LABELS calibrate)
+genu_test(calibration_fit_tests SOURCES identifiability_test.cc LIBS genu_calibrate LABELS calibrate)

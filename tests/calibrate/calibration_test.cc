@@ -1,4 +1,4 @@
-// The calibration core on a short bend (0 -> 20 deg in 0.6 s): the CALIB.toml format and its
+// The calibration core on a short bend (0 -> 6 deg in 0.2 s): the CALIB.toml format and its
 // errors, the objective (interpolation, failing candidates) and the parameter statistics.
 // identifiability_test.cc has the fits.
 #include "calibrate/calibration.h"
@@ -65,7 +65,7 @@ TEST(CalibrationObjective, FailingCandidateGivesLargeFiniteResiduals) {
   EXPECT_FALSE(s.reason.empty());
   const std::vector<double> r = objective.Residuals(s);
   ASSERT_EQ(static_cast<int>(r.size()), objective.num_residuals());
-  EXPECT_EQ(r.size(), 21u);
+  EXPECT_EQ(r.size(), 17u);
   for (double v : r) {
     EXPECT_TRUE(std::isfinite(v));
     EXPECT_GE(v, kFailedCandidateResidual);

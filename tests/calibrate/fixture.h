@@ -10,9 +10,11 @@ inline constexpr const char* kMclAnterior = "subject.ligaments.mcl_anterior.stif
 inline constexpr const char* kMclPosterior = "subject.ligaments.mcl_posterior.stiffness_n_per_mm";
 inline constexpr double kTrueAnterior = 27.9, kTruePosterior = 21.1;  // the reference subject's
 
-// Two superficial MCL bundles' stiffnesses against their own tension channels, which carry
-// load over the whole 0 -> 20 deg bend. The measured values are placeholders that
-// Synthesise() replaces.
+// Two superficial MCL bundles' stiffnesses against their own tension channels on a short,
+// slow bend (0 -> 6 deg in 0.2 s, both bundles taut throughout), unsettled: the response to
+// the stiffnesses is smooth there. (On a 0 -> 20 deg bend in 0.6 s the unsettled start's
+// transients make the forces past ~40 % jump by newtons between nearby candidates.) The
+// measured values are placeholders that the tests replace.
 inline std::string SpecText(const std::string& solver, double start_anterior,
                             double start_posterior, int max_evaluations) {
   return R"(
@@ -22,9 +24,9 @@ solver = ")" +
 max_evaluations = )" +
          std::to_string(max_evaluations) + R"(
 [calibrate.set]
-"activity.end_flexion_deg" = 20.0
-"activity.duration_s" = 0.6
-"activity.blend_s" = 0.1
+"activity.end_flexion_deg" = 6.0
+"activity.duration_s" = 0.2
+"activity.blend_s" = 0.05
 "solver.settle" = false
 [calibrate.parameters."subject.ligaments.mcl_anterior.stiffness_n_per_mm"]
 lower = 5.0
@@ -45,8 +47,8 @@ values = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
 [calibrate.targets.mcl_posterior]
 channel = "ligament_mcl_posterior_force_N"
 weight = 2.0
-activity_pct = [0, 10, 20, 30, 40, 50, 60, 70, 80, 90]
-values = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+activity_pct = [0, 20, 40, 60, 80, 100]
+values = [0, 0, 0, 0, 0, 0]
 )";
 }
 

@@ -1,0 +1,120 @@
+// Identifiability on a short bend (0 -> 6 deg in 0.2 s): targets synthesised by genu from
+// known ligament stiffnesses plus seeded noise are recovered within 5 % by Ceres (parallel
+// central-difference Jacobians) and by BOBYQA from starts 25 % off; the result file and the
+// override TOML hold what the fit found.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "calibrate/calibration.h"
+#include "results/h5.h"
+#include "sweep/designs.h"
+#include "sweep/record.h"
+#include "tests/calibrate/fixture.h"
+
+namespace genu {
+namespace {
+
+using calib_test::kMclAnterior;
+using calib_test::kMclPosterior;
+using calib_test::kTrueAnterior;
+using calib_test::kTruePosterior;
+using calib_test::SpecText;
+
+// The targets simulated at the true stiffnesses, plus uniform noise of +-0.3 N (seeded).
+void Synthesise(CalibSpec& spec) {
+  const CalibObjective objective(spec);
+  const TargetSeries truth = objective.Simulate({kTrueAnterior, kTruePosterior});
+  ASSERT_EQ(truth.status_code, kVariantCompleted) << truth.reason;
+  std::uint64_t state = 20261213;
+  for (size_t t = 0; t < spec.targets.size(); ++t) {
+    for (size_t i = 0; i < spec.targets[t].values.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(truth.simulated[t][i]));
+      spec.targets[t].values[i] = truth.simulated[t][i] + 0.6 * (UniformUnit(state) - 0.5);
+    }
+  }
+}
+
+// Synthesised targets shared by the two identifiability tests (one simulation).
+const CalibSpec& SynthesisedSpec() {
+  static CalibSpec spec = [] {
+    CalibSpec s = ParseCalibSpec(SpecText("ceres", 27.9 * 1.25, 21.1 * 0.75, 60), "calib.toml", "");
+    Synthesise(s);
+    return s;
+  }();
+  return spec;
+}
+
+void ExpectRecovered(const CalibResult& r) {
+  ASSERT_EQ(r.values.size(), 2u);
+  EXPECT_NEAR(r.values[0], kTrueAnterior, 0.05 * kTrueAnterior);
+  EXPECT_NEAR(r.values[1], kTruePosterior, 0.05 * kTruePosterior);
+  EXPECT_EQ(r.status_code, kVariantCompleted);
+  ASSERT_EQ(r.targets.size(), 2u);
+  for (const TargetFit& t : r.targets) {
+    // The noise is uniform in +-0.3 N: its RMS is 0.17 N; a fit at the truth reaches about that.
+    EXPECT_LT(t.rms_error, 0.5) << t.name;
+    EXPECT_LT(t.peak_error, 1.5) << t.name;
+    EXPECT_EQ(t.units, "N");
+  }
+  ASSERT_EQ(r.standard_error.size(), 2u);
+  for (double se : r.standard_error) {
+    EXPECT_TRUE(std::isfinite(se));
+    EXPECT_GT(se, 0.0);
+  }
+}
+
+TEST(CalibrationFit, CeresRecoversTwoLigamentStiffnesses) {
+  CalibSpec spec = SynthesisedSpec();
+  const CalibResult r = RunCalibration(spec, 0);
+  ExpectRecovered(r);
+  EXPECT_LE(r.evaluations, 60 + 10);
+  // Jacobian perturbations are in the history, in batches of 2p.
+  int perturbed = 0;
+  for (const Evaluation& e : r.history) perturbed += e.jacobian ? 1 : 0;
+  EXPECT_GT(perturbed, 0);
+  EXPECT_EQ(perturbed % 4, 0);
+
+  // The result file and the override TOML that merges over the base.
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("genu_calibration_fit_" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::create_directories(dir);
+  WriteCalibFile(dir + "/CALIB.h5", spec, r);
+  {
+    h5::Handle file = h5::OpenFile(dir + "/CALIB.h5", h5::Mode::kReadOnly);
+    h5::Handle params = h5::OpenGroup(file.id(), "calibration/parameters", false);
+    const std::vector<double> value = h5::ReadChannel(params.id(), "value");
+    ASSERT_EQ(value.size(), 2u);
+    EXPECT_EQ(value[0], r.values[0]);
+    h5::Handle history = h5::OpenGroup(file.id(), "calibration/history", false);
+    EXPECT_EQ(h5::ReadChannel(history.id(), "cost").size(), r.history.size());
+    h5::Handle target = h5::OpenGroup(file.id(), "calibration/targets/mcl_posterior", false);
+    EXPECT_EQ(h5::ReadChannel(target.id(), "rms_error")[0], r.targets[1].rms_error);
+    EXPECT_EQ(h5::ReadStringAttribute(target.id(), "units"), "N");
+  }
+  {
+    std::ofstream out(dir + "/CALIB.toml");
+    out << OverrideToml(spec, r);
+  }
+  Config layered = Config::Defaults();
+  layered.MergeFile(dir + "/CALIB.toml");
+  EXPECT_EQ(layered.Number(kMclAnterior), r.values[0]);
+  EXPECT_EQ(layered.Number(kMclPosterior), r.values[1]);
+  EXPECT_EQ(layered.Number("activity.end_flexion_deg"), 6.0);
+}
+
+TEST(CalibrationFit, BobyqaRecoversTwoLigamentStiffnesses) {
+  CalibSpec spec = SynthesisedSpec();
+  spec.solver = CalibSolver::kBobyqa;
+  spec.max_evaluations = 40;
+  const CalibResult r = RunCalibration(spec, 0);
+  ExpectRecovered(r);
+}
+
+}  // namespace
+}  // namespace genu
