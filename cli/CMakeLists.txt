@@ -1,6 +1,7 @@
 # The `genu` command-line tool.
 add_executable(genu
   main.cc
+  calibrate.cc
   config_commands.cc
   export_geometry.cc
   import_grand_challenge.cc

@@ -12,6 +12,7 @@ void RegisterOutcomes(CLI::App& app);        // cli/outcomes.cc
 void RegisterReport(CLI::App& app);          // cli/report.cc
 void RegisterExportGeometry(CLI::App& app);  // cli/export_geometry.cc
 void RegisterSweep(CLI::App& app);           // cli/sweep.cc: sweep, merge
+void RegisterCalibrate(CLI::App& app);       // cli/calibrate.cc
 void RegisterSummarize(CLI::App& app);       // cli/summarize.cc
 void RegisterImportOsim(CLI::App& app);      // cli/import_osim.cc
 

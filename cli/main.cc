@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   genu::cli::RegisterReport(app);
   genu::cli::RegisterExportGeometry(app);
   genu::cli::RegisterSweep(app);
+  genu::cli::RegisterCalibrate(app);
   genu::cli::RegisterSummarize(app);
   genu::cli::RegisterImportOsim(app);
   genu::cli::RegisterImportGrandChallenge(app);
