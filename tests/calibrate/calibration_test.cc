@@ -3,8 +3,6 @@
 // identifiability_test.cc has the fits.
 #include "calibrate/calibration.h"
 
-#include "tests/calibrate/fixture.h"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,6 +14,7 @@
 #include "results/h5.h"
 #include "sweep/designs.h"
 #include "sweep/record.h"
+#include "tests/calibrate/fixture.h"
 
 namespace genu {
 namespace {
@@ -76,6 +75,22 @@ TEST(CalibrationObjective, FailingCandidateGivesLargeFiniteResiduals) {
   EXPECT_NO_THROW(fit = RunCalibration(spec, 0));
   ASSERT_FALSE(fit.history.empty());
   EXPECT_EQ(fit.history.front().status_code, kVariantRefused);
+}
+
+TEST(CalibrationObjective, BatchesAreTheSameOnOneOrTwoThreads) {
+  const CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
+  const std::vector<std::vector<double>> xs = {{1.01, 1.0}, {0.99, 1.0}, {1.0, 1.01}, {1.0, 0.99}};
+  CalibObjective one(spec), two(spec);
+  one.set_threads(1);
+  two.set_threads(2);
+  const std::vector<std::vector<double>> a = one.EvaluateScaled(xs, true);
+  const std::vector<std::vector<double>> b = two.EvaluateScaled(xs, true);
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a, b);  // bit for bit: each candidate depends only on its parameters
+  ASSERT_EQ(one.history().size(), 4u);
+  EXPECT_TRUE(one.history()[0].jacobian);
+  EXPECT_DOUBLE_EQ(one.history()[0].values[0], 1.01 * 27.9);
+  EXPECT_EQ(one.history()[0].status_code, kVariantCompleted);
 }
 
 TEST(CalibrationObjective, InterpolatesOntoTheTargetAxis) {
