@@ -138,7 +138,6 @@ void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<do
 CalibResult RunCalibration(const CalibSpec& spec, int threads) {
   CalibObjective objective(spec);
   objective.set_threads(threads);
-  const int p = objective.num_parameters();
   const int m = objective.num_residuals();
   Bounds bounds;
   for (const CalibParameter& param : spec.parameters) {
@@ -209,7 +208,6 @@ CalibResult RunCalibration(const CalibSpec& spec, int threads) {
   ParameterStatistics(spec, jacobian, m, result);
   result.history = objective.history();
   result.evaluations = static_cast<int>(result.history.size()) + 1;
-  (void)p;
   return result;
 }
 

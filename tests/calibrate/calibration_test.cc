@@ -93,6 +93,19 @@ TEST(CalibrationObjective, BatchesAreTheSameOnOneOrTwoThreads) {
   EXPECT_EQ(one.history()[0].status_code, kVariantCompleted);
 }
 
+TEST(CalibrationFitShort, EveryStartIsFittedAndTheBestKept) {
+  CalibSpec spec = ParseCalibSpec(SpecText("bobyqa", 27.9, 21.1, 3), "calib.toml", "");
+  spec.starts = 2;
+  const CalibResult r = RunCalibration(spec, 0);
+  ASSERT_EQ(r.start_cost.size(), 2u);
+  ASSERT_EQ(r.messages.size(), 2u);
+  int second = 0;
+  for (const Evaluation& e : r.history) second += e.start == 1 && !e.jacobian ? 1 : 0;
+  EXPECT_EQ(second, 3);  // max_evaluations per start
+  const int best = r.start_cost[0] <= r.start_cost[1] ? 0 : 1;
+  EXPECT_EQ(r.best_start, best);
+}
+
 TEST(CalibrationObjective, InterpolatesOntoTheTargetAxis) {
   const std::vector<double> x = {0.0, 10.0, 40.0}, y = {1.0, 3.0, 0.0};
   EXPECT_DOUBLE_EQ(InterpolateAt(x, y, 5.0), 2.0);
