@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Eight variants of a 0 -> 20 degree bend over 0.5 s (placement factors).
+// Sixteen variants of a 0 -> 20 degree bend over 0.5 s (placement factors).
 constexpr const char* kSpec = R"(
 [sweep]
 name = "bench"
@@ -32,7 +32,7 @@ output = "channels"
 [sweep.factors."implant.placement.tibial_slope_deg"]
 values = [2.0, 4.0, 6.0, 8.0]
 [sweep.factors."implant.placement.femoral_rotation_deg"]
-values = [-3.0, 3.0]
+values = [-3.0, -1.0, 1.0, 3.0]
 )";
 
 void BM_SweepVariantsPerSecond(benchmark::State& state) {
