@@ -78,8 +78,9 @@ int Check(const ConfigOptions& o) {
     PrintBadInput("check", e);
     return kExitBadInput;
   }
-  std::cout << "genu check: " << (o.file.empty() ? "the embedded defaults" : o.file)
-            << " is valid\n";
+  std::string what;
+  for (const std::string& f : o.files) what += (what.empty() ? "" : " + ") + f;
+  std::cout << "genu check: " << (what.empty() ? "the embedded defaults" : what) << " is valid\n";
   if (!mesh_report.empty()) std::cout << "mesh implant (mm, genu axes):\n" << mesh_report;
   return kExitOk;
 }

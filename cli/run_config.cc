@@ -7,13 +7,14 @@ namespace genu::cli {
 
 void ConfigOptions::Add(CLI::App* app, bool file_required) {
   CLI::Option* f = app->add_option(
-      "config", file,
-      "TOML file layered over the embedded defaults (reference subject, PCR implant, deep knee "
-      "bend, solver settings); only existing keys may be set");
+      "config", files,
+      "TOML files layered in order over the embedded defaults (reference subject, PCR implant, "
+      "deep knee bend, solver settings), e.g. a base run file then a calibration's override "
+      "file; only existing keys may be set");
   if (file_required) f->required();
   app->add_option("--set", sets,
                   "Override one value by its dotted path, e.g. --set "
-                  "implant.placement.tibial_slope_deg=4 (repeatable; applied after the file)")
+                  "implant.placement.tibial_slope_deg=4 (repeatable; applied after the files)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
@@ -21,7 +22,7 @@ void ConfigOptions::Add(CLI::App* app, bool file_required) {
 Config ConfigOptions::Resolve() const {
   Config config = Config::Defaults();
   config.CollectProblems();
-  if (!file.empty()) config.MergeFile(file);
+  for (const std::string& file : files) config.MergeFile(file);
   for (const std::string& s : sets) config.Set(s);
   return config;
 }

@@ -1,4 +1,4 @@
-// What every subcommand that takes a configuration shares: the optional CONFIG.toml, the
+// What every subcommand that takes a configuration shares: the optional CONFIG.toml files, the
 // --set PATH=VALUE overrides, and turning them into a resolved Config (exit code 2 on bad
 // input, with a message naming the file, the key, the value and the rule).
 #pragma once
@@ -15,8 +15,8 @@
 namespace genu::cli {
 
 struct ConfigOptions {
-  std::string file;               // optional user configuration
-  std::vector<std::string> sets;  // PATH=VALUE overrides, in order
+  std::vector<std::string> files;  // optional user configurations, layered in order
+  std::vector<std::string> sets;   // PATH=VALUE overrides, in order
   void Add(CLI::App* app, bool file_required);
   // The resolved configuration, collecting problems (Config::CollectProblems): the caller
   // ends with BuildModel, which throws every problem at once, or with ThrowIfProblems.

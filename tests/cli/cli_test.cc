@@ -150,6 +150,18 @@ TEST(CliBadInput, EveryProblemOfAFileIsReportedOnItsOwnLine) {
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 4) << r.output;
 }
 
+TEST(Cli, ConfigFilesLayerInOrder) {
+  const std::string base = WriteTemp("base.toml", "[implant.placement]\ntibial_slope_deg = 3.0\n");
+  const std::string over = WriteTemp("over.toml", "[implant.placement]\ntibial_slope_deg = 5.0\n");
+  const CommandResult r = Genu("config " + base + " " + over);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("tibial_slope_deg = 5  # deg, set by " + over), std::string::npos)
+      << r.output;
+  const CommandResult c = Genu("check " + base + " " + over);
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find(base + " + " + over + " is valid"), std::string::npos) << c.output;
+}
+
 TEST(CliBadInput, UnknownIntegratorListsTheValidOnes) {
   ExpectBadInput("check --set solver.integrator=euler " + WriteTemp("empty.toml", ""),
                  {"solver.integrator", "euler", "rosenbrock2, dormand_prince45"});
