@@ -9,43 +9,12 @@
 
 #include "engine/trial_table.h"
 #include "sweep/designs.h"
+#include "sweep/spec_reading.h"
 
 namespace genu {
 namespace {
 
-struct Problems {
-  std::string source;
-  std::vector<std::string> lines;
-  void Add(const std::string& key, const std::string& rule) {
-    lines.push_back(source + ": " + key + ": " + rule);
-  }
-  void ThrowIfAny() const {
-    if (lines.empty()) return;
-    std::string all;
-    for (const std::string& l : lines) all += (all.empty() ? "" : "\n") + l;
-    throw ConfigError(all);
-  }
-};
-
-std::string Resolve(const std::string& file, const std::string& directory) {
-  const std::filesystem::path p(file);
-  return p.is_absolute() || directory.empty() ? file
-                                              : (std::filesystem::path(directory) / p).string();
-}
-
-void CheckKeys(const toml::table& t, const std::string& where,
-               std::initializer_list<const char*> keys, Problems& problems) {
-  for (const auto& [key, node] : t) {
-    bool known = false;
-    for (const char* k : keys) known = known || key.str() == k;
-    if (!known) {
-      std::string valid;
-      for (const char* k : keys) valid += (valid.empty() ? "" : ", ") + std::string(k);
-      problems.Add(where + "." + std::string(key.str()),
-                   "unknown key (valid keys in " + where + ": " + valid + ")");
-    }
-  }
-}
+using Problems = SpecProblems;
 
 std::string NodeText(const toml::node& n) {
   std::ostringstream text;
@@ -107,9 +76,9 @@ bool WholeIn(double v, double lo, double hi) { return v >= lo && v <= hi && v ==
 void ReadTarget(const std::string& name, const toml::table& t, const std::string& directory,
                 CalibSpec& spec, Problems& problems) {
   const std::string where = "calibrate.targets." + name;
-  CheckKeys(t, where,
-            {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column"},
-            problems);
+  CheckSpecKeys(t, where,
+                {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column"},
+                problems);
   CalibTarget target;
   target.name = name;
   target.channel = StringAt(t, "channel", where, problems);
@@ -140,7 +109,7 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
     if (x.empty()) problems.Add(where + ".x_column", "a csv needs x_column (activity %)");
     if (y.empty()) problems.Add(where + ".y_column", "a csv needs y_column (the measured values)");
     if (x.empty() || y.empty()) return;
-    target.origin = Resolve(csv, directory);
+    target.origin = ResolveSpecPath(csv, directory);
     try {
       const TrialTable table = ReadTrialTable(target.origin);
       target.activity_pct = table.Column(x, where + ".x_column");
@@ -178,12 +147,7 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
 
 }  // namespace
 
-std::string CalibNumberText(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+std::string CalibNumberText(double v) { return ExactNumberText(v); }
 
 const char* CalibSolverName(CalibSolver solver) {
   switch (solver) {
@@ -207,15 +171,7 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
   spec.source = source;
   spec.text = text;
   Problems problems{source, {}};
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream msg;
-    msg << source << ":" << e.source().begin.line << ":" << e.source().begin.column
-        << ": malformed TOML: " << e.description();
-    throw ConfigError(msg.str());
-  }
+  const toml::table root = ParseSpecToml(text, source);
   const toml::table* calib = root["calibrate"].as_table();
   if (!calib) throw ConfigError(source + ": no [calibrate] table");
   for (const auto& [key, node] : root) {
@@ -223,12 +179,12 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
       problems.Add(std::string(key.str()), "unknown table (everything lives under [calibrate])");
     }
   }
-  CheckKeys(*calib, "calibrate",
-            {"base", "solver", "max_evaluations", "seed", "starts", "difference_step", "set",
-             "parameters", "targets"},
-            problems);
+  CheckSpecKeys(*calib, "calibrate",
+                {"base", "solver", "max_evaluations", "seed", "starts", "difference_step", "set",
+                 "parameters", "targets"},
+                problems);
   const std::string base = StringAt(*calib, "base", "calibrate", problems);
-  if (!base.empty()) spec.base = Resolve(base, directory);
+  if (!base.empty()) spec.base = ResolveSpecPath(base, directory);
 
   const std::string solver = calib->get("solver")
                                  ? StringAt(*calib, "solver", "calibrate", problems)
@@ -307,7 +263,7 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
                      "[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]");
         continue;
       }
-      CheckKeys(*t, where, {"lower", "upper", "start", "scale"}, problems);
+      CheckSpecKeys(*t, where, {"lower", "upper", "start", "scale"}, problems);
       CalibParameter p;
       p.path = std::string(path.str());
       bool has_lower = false, has_upper = false, has_start = false, has_scale = false;

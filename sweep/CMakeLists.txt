@@ -8,6 +8,7 @@ add_library(genu_sweep
   record.cc
   runner.cc
   spec.cc
+  spec_reading.cc
   sweep_file.cc
 )
 target_link_libraries(genu_sweep PUBLIC genu_results TBB::tbb)

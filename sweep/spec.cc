@@ -8,30 +8,13 @@
 #include <sstream>
 
 #include "engine/embedded.h"
+#include "sweep/spec_reading.h"
 
 namespace genu {
 namespace {
 
-std::string NumberText(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
-
-struct Problems {
-  std::string source;
-  std::vector<std::string> lines;
-  void Add(const std::string& key, const std::string& rule) {
-    lines.push_back(source + ": " + key + ": " + rule);
-  }
-  void ThrowIfAny() const {
-    if (lines.empty()) return;
-    std::string all;
-    for (const std::string& l : lines) all += (all.empty() ? "" : "\n") + l;
-    throw ConfigError(all);
-  }
-};
+using Problems = SpecProblems;
+std::string NumberText(double v) { return ExactNumberText(v); }
 
 std::vector<double> Numbers(const toml::array& a, const std::string& key, Problems& problems) {
   std::vector<double> out;
@@ -70,39 +53,18 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source,
   spec.source = source;
   spec.text = text;
   Problems problems{source, {}};
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream msg;
-    msg << source << ":" << e.source().begin.line << ":" << e.source().begin.column
-        << ": malformed TOML: " << e.description();
-    throw ConfigError(msg.str());
-  }
+  const toml::table root = ParseSpecToml(text, source);
   const toml::table* sweep = root["sweep"].as_table();
   if (!sweep) throw ConfigError(source + ": no [sweep] table");
-  static const char* kKeys[] = {"name", "description", "base",           "design", "samples",
-                                "seed", "output",      "channel_points", "set",    "factors"};
-  for (const auto& [key, node] : *sweep) {
-    bool known = false;
-    for (const char* k : kKeys) known = known || key.str() == k;
-    if (!known) {
-      std::string valid;
-      for (const char* k : kKeys) valid += (valid.empty() ? "" : ", ") + std::string(k);
-      problems.Add("sweep." + std::string(key.str()),
-                   "unknown key (valid keys in sweep: " + valid + ")");
-    }
-  }
+  CheckSpecKeys(*sweep, "sweep",
+                {"name", "description", "base", "design", "samples", "seed", "output",
+                 "channel_points", "set", "factors"},
+                problems);
   spec.name = sweep->get("name") ? (*sweep)["name"].value_or(std::string()) : "";
   if (spec.name.empty()) problems.Add("sweep.name", "a name is required");
   spec.description = (*sweep)["description"].value_or(std::string());
   const std::string base = (*sweep)["base"].value_or(std::string());
-  if (!base.empty()) {
-    const std::filesystem::path p(base);
-    spec.base = p.is_absolute() || directory.empty()
-                    ? base
-                    : (std::filesystem::path(directory) / p).string();
-  }
+  if (!base.empty()) spec.base = ResolveSpecPath(base, directory);
   const std::string design = (*sweep)["design"].value_or(std::string("full_factorial"));
   bool design_known = false;
   for (DesignKind d : {DesignKind::kFullFactorial, DesignKind::kList, DesignKind::kLatinHypercube,
