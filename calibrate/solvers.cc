@@ -144,6 +144,15 @@ std::vector<std::vector<double>> CentralJacobian(const BatchResidualFunction& re
   return jacobian;
 }
 
+// Levenberg-Marquardt over a small dense problem, quiet.
+static ceres::Solver::Options TrustRegionOptions() {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 100;
+  options.logging_type = ceres::SILENT;
+  return options;
+}
+
 FitResult FitCeresBatched(const BatchResidualFunction& residuals, int num_residuals,
                           std::vector<double> x0, const Bounds& bounds, double step,
                           int max_evaluations) {
@@ -158,10 +167,7 @@ FitResult FitCeresBatched(const BatchResidualFunction& residuals, int num_residu
     if (!bounds.upper.empty()) problem.SetParameterUpperBound(x0.data(), i, bounds.upper[i]);
   }
   EvaluationBudget budget(&result.evaluations, max_evaluations);
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 100;
-  options.logging_type = ceres::SILENT;
+  ceres::Solver::Options options = TrustRegionOptions();
   options.num_threads = 1;  // parallelism is in the batch
   options.callbacks.push_back(&budget);
   ceres::Solver::Summary summary;
@@ -186,10 +192,7 @@ FitResult FitCeres(const ResidualFunction& residuals, int num_residuals, std::ve
     if (!bounds.lower.empty()) problem.SetParameterLowerBound(x0.data(), i, bounds.lower[i]);
     if (!bounds.upper.empty()) problem.SetParameterUpperBound(x0.data(), i, bounds.upper[i]);
   }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 100;
-  options.logging_type = ceres::SILENT;
+  const ceres::Solver::Options options = TrustRegionOptions();
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   result.x = x0;

@@ -243,16 +243,9 @@ PolynomialSurface MakeSurface(PolynomialSurface::Chart chart, const Eigen::Vecto
   } catch (const std::invalid_argument& e) {
     Refuse(file, std::string("cannot fit the surface: ") + e.what());
   }
-  PolynomialSurface s;
-  s.chart = chart;
-  s.p_BoSo_B = p_BoSo_B;
-  s.degree = degree;
-  s.coefficients = fit.coefficients;
-  s.hull = hull;
-  s.UpdateBounds();
   report->rms_residual_m = fit.rms_residual_m;
   report->max_residual_m = fit.max_residual_m;
-  return s;
+  return FittedSurface(chart, p_BoSo_B, fit, hull);
 }
 
 // Fewer hull edges for the contact kernel's per-point test: drops, one at a time, the vertex whose

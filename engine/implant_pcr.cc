@@ -171,16 +171,9 @@ PolynomialSurface FitSurface(PolynomialSurface::Chart chart, const Eigen::Vector
     hs.push_back(exact(hull.u[k], hull.v[k]));
   }
   const PolynomialFit fit = FitPolynomialSurface(us, vs, hs, degree);
-  PolynomialSurface s;
-  s.chart = chart;
-  s.p_BoSo_B = p_BoSo_B;
-  s.degree = degree;
-  s.coefficients = fit.coefficients;
-  s.hull = hull;
-  s.UpdateBounds();
   report->rms_residual_m = fit.rms_residual_m;
   report->max_residual_m = fit.max_residual_m;
-  return s;
+  return FittedSurface(chart, p_BoSo_B, fit, hull);
 }
 
 PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParams& pl,

@@ -283,4 +283,16 @@ PolynomialFit FitPolynomialSurface(const std::vector<double>& u, const std::vect
   return fit;
 }
 
+PolynomialSurface FittedSurface(PolynomialSurface::Chart chart, const Eigen::Vector3d& p_BoSo_B,
+                                const PolynomialFit& fit, const ConvexHull& hull) {
+  PolynomialSurface s;
+  s.chart = chart;
+  s.p_BoSo_B = p_BoSo_B;
+  s.degree = fit.degree;
+  s.coefficients = fit.coefficients;
+  s.hull = hull;
+  s.UpdateBounds();
+  return s;
+}
+
 }  // namespace genu

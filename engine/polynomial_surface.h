@@ -94,4 +94,8 @@ struct PolynomialFit {
 PolynomialFit FitPolynomialSurface(const std::vector<double>& u, const std::vector<double>& v,
                                    const std::vector<double>& h, int degree);
 
+// The surface of a fit: its chart placed at p_BoSo_B, bounded by `hull`, bounds computed.
+PolynomialSurface FittedSurface(PolynomialSurface::Chart chart, const Eigen::Vector3d& p_BoSo_B,
+                                const PolynomialFit& fit, const ConvexHull& hull);
+
 }  // namespace genu
