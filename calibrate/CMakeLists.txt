@@ -1,6 +1,7 @@
 # calibrate: fits of ligament, muscle and controller parameters with Ceres and NLopt.
 add_library(genu_calibrate
   calibration.cc
+  evaluation_journal.cc
   objective.cc
   solvers.cc
   spec.cc

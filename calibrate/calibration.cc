@@ -1,15 +1,23 @@
 #include "calibrate/calibration.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
+#include "calibrate/evaluation_journal.h"
 #include "calibrate/solvers.h"
 #include "results/h5.h"
+#include "sweep/parallel.h"
 #include "sweep/record.h"
 
 namespace genu {
@@ -61,6 +69,29 @@ void WriteNumbers(hid_t parent, const std::string& name, const std::vector<doubl
                   const std::string& units, const std::string& description) {
   h5::WriteChannel(parent, name, values, units, description);
 }
+
+// fsync of a file or a folder (best effort for the folder).
+void SyncPath(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+// Puts a complete file in place: synced, renamed over `path`, the folder synced, so a crash
+// leaves either the previous file or the new one.
+void SyncAndRename(const std::string& partial, const std::string& path) {
+  SyncPath(partial);
+  std::error_code ec;
+  std::filesystem::rename(partial, path, ec);
+  if (ec)
+    throw std::runtime_error("cannot rename " + partial + " to " + path + ": " + ec.message());
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  SyncPath(dir.empty() ? "." : dir.string());
+}
+
+void WriteCalibContents(const std::string& path, const CalibSpec& spec, const CalibResult& result);
 
 double HalfSquaredNorm(const std::vector<double>& r) {
   double s = 0.0;
@@ -136,33 +167,60 @@ void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<do
 }
 
 CalibResult RunCalibration(const CalibSpec& spec, int threads) {
+  CalibOptions options;
+  options.threads = threads;
+  return RunCalibration(spec, options);
+}
+
+CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
   CalibObjective objective(spec);
-  objective.set_threads(threads);
+  objective.set_threads(options.threads);
+  objective.set_stop(options.stop);
+  if (options.progress) objective.set_progress(options.progress);
+  std::unique_ptr<EvaluationJournal> journal;
+  if (!options.journal.empty()) {
+    journal = std::make_unique<EvaluationJournal>(
+        options.journal, CalibIdentity(spec, spec.BaseConfig()), options.restart);
+    objective.set_journal(journal.get());
+  }
   const int m = objective.num_residuals();
   Bounds bounds;
   for (const CalibParameter& param : spec.parameters) {
     bounds.lower.push_back(param.lower / param.scale);
     bounds.upper.push_back(param.upper / param.scale);
   }
-  const BatchResidualFunction batch = [&](const std::vector<std::vector<double>>& xs) {
-    return objective.EvaluateScaled(xs, xs.size() > 1);
+  // Every start is fitted on its own copy of the objective, the starts in parallel: each
+  // start's path depends only on its own evaluations, so the result does not depend on the
+  // thread count (nor on which evaluations a journal answered).
+  struct StartFit {
+    FitResult fit;
+    std::vector<Evaluation> history;
   };
-  const ResidualFunction single = [&](const std::vector<double>& x) {
-    return objective.EvaluateScaled({x}, false)[0];
-  };
+  const std::vector<std::vector<double>> starts = spec.StartPoints();
+  std::vector<StartFit> fits = ParallelMap(starts.size(), options.threads, [&](std::size_t s) {
+    CalibObjective own = objective.ForStart(static_cast<int>(s));
+    const BatchResidualFunction batch = [&](const std::vector<std::vector<double>>& xs) {
+      return own.EvaluateScaled(xs, xs.size() > 1);
+    };
+    const ResidualFunction single = [&](const std::vector<double>& x) {
+      return own.EvaluateScaled({x}, false)[0];
+    };
+    const std::vector<double> x0 = own.ToScaled(starts[s]);
+    StartFit out;
+    if (spec.solver == CalibSolver::kCeres) {
+      out.fit = FitCeresBatched(batch, m, x0, bounds, spec.difference_step, spec.max_evaluations);
+    } else {
+      out.fit = FitNlopt(single, x0, bounds, CalibSolverName(spec.solver), spec.max_evaluations,
+                         spec.seed + s);
+    }
+    out.history = own.history();
+    return out;
+  });
   CalibResult result;
   std::vector<double> best_x;
   double best_cost = kInf;
-  const std::vector<std::vector<double>> starts = spec.StartPoints();
-  for (size_t s = 0; s < starts.size(); ++s) {
-    objective.set_start(static_cast<int>(s));
-    const std::vector<double> x0 = objective.ToScaled(starts[s]);
-    FitResult fit;
-    if (spec.solver == CalibSolver::kCeres) {
-      fit = FitCeresBatched(batch, m, x0, bounds, spec.difference_step, spec.max_evaluations);
-    } else {
-      fit = FitNlopt(single, x0, bounds, CalibSolverName(spec.solver), spec.max_evaluations);
-    }
+  for (size_t s = 0; s < fits.size(); ++s) {
+    const FitResult& fit = fits[s].fit;
     result.messages.push_back(fit.message);
     result.start_cost.push_back(fit.cost);
     if (fit.cost < best_cost || best_x.empty()) {
@@ -170,11 +228,15 @@ CalibResult RunCalibration(const CalibSpec& spec, int threads) {
       best_x = fit.x;
       result.best_start = static_cast<int>(s);
     }
+    result.history.insert(result.history.end(), fits[s].history.begin(), fits[s].history.end());
   }
   // The optimum once more (its series and status), then the Jacobian there.
-  objective.set_start(result.best_start);
+  CalibObjective at_optimum = objective.ForStart(result.best_start);
+  const BatchResidualFunction batch = [&](const std::vector<std::vector<double>>& xs) {
+    return at_optimum.EvaluateScaled(xs, xs.size() > 1);
+  };
   result.values = objective.FromScaled(best_x);
-  const TargetSeries series = objective.Simulate(result.values);
+  const TargetSeries series = at_optimum.SeriesScaled(best_x);
   const std::vector<double> r = objective.Residuals(series);
   result.cost = HalfSquaredNorm(r);
   result.status_code = series.status_code;
@@ -206,8 +268,10 @@ CalibResult RunCalibration(const CalibSpec& spec, int threads) {
   const std::vector<std::vector<double>> jacobian =
       CentralJacobian(batch, best_x, bounds, spec.difference_step);
   ParameterStatistics(spec, jacobian, m, result);
-  result.history = objective.history();
+  result.history.insert(result.history.end(), at_optimum.history().begin(),
+                        at_optimum.history().end());
   result.evaluations = static_cast<int>(result.history.size()) + 1;
+  if (journal) result.replayable = static_cast<int>(journal->replayable());
   return result;
 }
 
@@ -233,7 +297,26 @@ std::string OverrideToml(const CalibSpec& spec, const CalibResult& result) {
   return out.str();
 }
 
+void WriteTextFile(const std::string& path, const std::string& text) {
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + partial);
+  }
+  SyncAndRename(partial, path);
+}
+
 void WriteCalibFile(const std::string& path, const CalibSpec& spec, const CalibResult& result) {
+  const std::string partial = path + ".partial";
+  WriteCalibContents(partial, spec, result);
+  SyncAndRename(partial, path);
+}
+
+namespace {
+
+void WriteCalibContents(const std::string& path, const CalibSpec& spec, const CalibResult& result) {
   Handle file = h5::OpenFile(path, h5::Mode::kCreate);
   Handle root = h5::OpenGroup(file.id(), "calibration", true);
   h5::WriteStringAttribute(root.id(), "source", spec.source);
@@ -309,5 +392,7 @@ void WriteCalibFile(const std::string& path, const CalibSpec& spec, const CalibR
     WriteNumbers(g.id(), "peak_error", {t.peak_error}, t.units, "largest |simulated - measured|");
   }
 }
+
+}  // namespace
 
 }  // namespace genu

@@ -4,6 +4,7 @@
 // and the override TOML of the calibrated `path = value` lines.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -33,15 +34,33 @@ struct CalibResult {
   std::vector<double> standard_error, correlation;
   std::vector<std::string> warnings;
   std::vector<TargetFit> targets;
-  std::vector<Evaluation> history;
+  std::vector<Evaluation> history;  // every start's evaluations in start order, then the
+                                    // Jacobian at the optimum
+  int replayable = 0;               // evaluations the journal held at the start
 };
 
 // Relative standard error above which a parameter is flagged as poorly determined, and the
 // correlation magnitude above which a pair is flagged.
 inline constexpr double kLargeRelativeStandardError = 0.25, kHighCorrelation = 0.95;
 
-// Runs the calibration on `threads` workers (0 = all cores). Throws ConfigError for bad input
-// (before any simulation); a failing candidate never throws.
+struct CalibOptions {
+  int threads = 0;  // workers for the starts and each Jacobian's simulations (0 = all cores)
+  // The write-ahead journal of evaluations ("" = none): a calibration interrupted at any
+  // moment and run again with the same journal replays what finished and goes on, ending
+  // with the same result as an uninterrupted run (calibrate/evaluation_journal.h).
+  std::string journal;
+  bool restart = false;  // discard a journal of another calibration instead of refusing it
+  // Set (e.g. by a signal handler) to stop: running simulations finish and are journaled,
+  // then RunCalibration throws CalibInterrupted.
+  const std::atomic<bool>* stop = nullptr;
+  CalibProgressFunction progress;  // after every evaluation, from any worker (serialised)
+};
+
+// Runs the calibration. Throws ConfigError for bad input (before any simulation) or a
+// journal of another calibration, CalibInterrupted when stopped; a failing candidate never
+// throws.
+CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options);
+// The same on `threads` workers (0 = all cores) without a journal.
 CalibResult RunCalibration(const CalibSpec& spec, int threads);
 
 // The statistics of a Jacobian (m x p, scaled units) at the optimum: fills standard_error,
@@ -49,8 +68,11 @@ CalibResult RunCalibration(const CalibSpec& spec, int threads);
 void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<double>>& jacobian,
                          int num_residuals, CalibResult& result);
 
-// Writes CALIB.h5; throws std::runtime_error on I/O failure.
+// Writes CALIB.h5 atomically (a complete file or none: written beside, synced, renamed);
+// throws std::runtime_error on I/O failure.
 void WriteCalibFile(const std::string& path, const CalibSpec& spec, const CalibResult& result);
+// Writes a text file the same way.
+void WriteTextFile(const std::string& path, const std::string& text);
 
 // The override TOML: the fixed overrides and the calibrated parameters as `path = value`
 // lines, to merge over the base configuration.

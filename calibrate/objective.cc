@@ -5,6 +5,7 @@
 #include <exception>
 #include <limits>
 
+#include "calibrate/evaluation_journal.h"
 #include "engine/model_builder.h"
 #include "engine/simulate.h"
 #include "sweep/parallel.h"
@@ -115,27 +116,95 @@ std::vector<double> CalibObjective::Residuals(const TargetSeries& series) const 
   return r;
 }
 
+void CalibObjective::set_progress(CalibProgressFunction progress) {
+  std::lock_guard<std::mutex> lock(counters_->mutex);
+  counters_->report = std::move(progress);
+}
+
+CalibObjective CalibObjective::ForStart(int start) const {
+  CalibObjective copy = *this;  // shares the journal, stop flag and counters
+  copy.start_ = start;
+  copy.history_.clear();
+  return copy;
+}
+
+std::optional<TargetSeries> CalibObjective::Answer(const std::vector<double>& x,
+                                                   bool* replayed) const {
+  if (replayed) *replayed = false;
+  if (journal_) {
+    if (std::optional<TargetSeries> s = journal_->Find(x)) {
+      if (replayed) *replayed = true;
+      return s;
+    }
+  }
+  if (stop_ && stop_->load()) return std::nullopt;
+  TargetSeries s = Simulate(FromScaled(x));
+  if (journal_) journal_->Record(x, s);
+  return s;
+}
+
+void CalibObjective::Report(const Evaluation& e, bool replayed) const {
+  std::lock_guard<std::mutex> lock(counters_->mutex);
+  CalibProgress& p = counters_->progress;
+  if (p.evaluations == 0) p.best_cost = std::numeric_limits<double>::infinity();
+  ++p.evaluations;
+  ++(replayed ? p.replayed : p.simulated);
+  if (e.status_code == kVariantCompleted && e.cost < p.best_cost) {
+    p.best_cost = e.cost;
+    p.best_values = e.values;
+  }
+  p.elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - counters_->start).count();
+  if (counters_->report) counters_->report(p);
+}
+
+TargetSeries CalibObjective::SeriesScaled(const std::vector<double>& x) {
+  std::optional<TargetSeries> s = Answer(x, nullptr);
+  if (!s) throw CalibInterrupted();
+  return std::move(*s);
+}
+
 std::vector<std::vector<double>> CalibObjective::EvaluateScaled(
     const std::vector<std::vector<double>>& xs, bool jacobian) {
-  std::vector<Evaluation> batch = ParallelMap(xs.size(), threads_, [&](std::size_t i) {
+  struct Answered {
     Evaluation e;
+    bool answered = false;
+  };
+  const auto answer = [&](std::size_t i) {
+    Answered a;
+    bool replayed = false;
+    const std::optional<TargetSeries> s = Answer(xs[i], &replayed);
+    if (!s) return a;
+    a.answered = true;
+    Evaluation& e = a.e;
     e.values = FromScaled(xs[i]);
-    const TargetSeries s = Simulate(e.values);
-    e.residuals = Residuals(s);
-    e.status_code = s.status_code;
-    e.reason = s.reason;
+    e.residuals = Residuals(*s);
+    e.status_code = s->status_code;
+    e.reason = s->reason;
     double sum = 0.0;
     for (double v : e.residuals) sum += v * v;
     e.cost = 0.5 * sum;
-    return e;
-  });
-  std::vector<std::vector<double>> out;
-  out.reserve(batch.size());
-  for (Evaluation& e : batch) {
     e.start = start_;
     e.jacobian = jacobian;
-    out.push_back(e.residuals);
-    history_.push_back(std::move(e));
+    Report(e, replayed);
+    return a;
+  };
+  // One candidate (NLopt's calls) runs on the calling thread: it never waits for other tasks,
+  // so it cannot pick up another start's work in between.
+  std::vector<Answered> batch;
+  if (xs.size() == 1) {
+    batch.push_back(answer(0));
+  } else {
+    batch = ParallelMap(xs.size(), threads_, answer);
+  }
+  for (const Answered& a : batch) {
+    if (!a.answered) throw CalibInterrupted();
+  }
+  std::vector<std::vector<double>> out;
+  out.reserve(batch.size());
+  for (Answered& a : batch) {
+    out.push_back(a.e.residuals);
+    history_.push_back(std::move(a.e));
   }
   return out;
 }

@@ -4,9 +4,18 @@
 // x = value / scale. A candidate that is refused (bad parameter, model error) or ends
 // abnormally gives large finite residuals, never an exception. Batches of candidates (the 2p
 // perturbations of a central-difference Jacobian) run in parallel with oneTBB, each depending
-// only on its parameters, so the results do not depend on the thread count.
+// only on its parameters, so the results do not depend on the thread count. With a journal
+// (calibrate/evaluation_journal.h) every finished evaluation is kept durably and a candidate
+// already evaluated (the same parameter bits) is answered from it without simulating.
 #pragma once
 
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,6 +45,26 @@ struct TargetSeries {
   std::string reason;
 };
 
+class EvaluationJournal;
+
+// Thrown by an evaluation once the stop flag is set (SIGINT, SIGTERM): the evaluations that
+// finished are in the journal, the rest were not run.
+class CalibInterrupted : public std::runtime_error {
+ public:
+  CalibInterrupted() : std::runtime_error("calibration interrupted") {}
+};
+
+// What the progress display shows, over every start.
+struct CalibProgress {
+  int evaluations = 0;              // answered so far in this run (simulated + replayed)
+  int simulated = 0;                // of them, simulated in this run
+  int replayed = 0;                 // of them, answered from the journal of an earlier run
+  double best_cost = 0.0;           // lowest cost of a completed evaluation (infinity: none)
+  std::vector<double> best_values;  // its parameters (parameter units)
+  double elapsed_s = 0.0;
+};
+using CalibProgressFunction = std::function<void(const CalibProgress&)>;
+
 class CalibObjective {
  public:
   // Throws ConfigError for a bad base configuration, a parameter that is not a numeric key or
@@ -56,14 +85,41 @@ class CalibObjective {
   std::vector<double> Residuals(const TargetSeries& series) const;
 
   // Evaluates candidates given in scaled units on `threads` workers (0 = all cores) and
-  // appends them to the history in order.
+  // appends them to the history in order. A candidate the journal holds is replayed from it;
+  // one simulated is journaled as soon as it finishes. Throws CalibInterrupted when the stop
+  // flag was set before every candidate was answered.
   std::vector<std::vector<double>> EvaluateScaled(const std::vector<std::vector<double>>& xs,
                                                   bool jacobian);
+  // The simulated series of one candidate in scaled units, through the journal like
+  // EvaluateScaled but not added to the history.
+  TargetSeries SeriesScaled(const std::vector<double>& x);
+
   void set_threads(int threads) { threads_ = threads; }
   void set_start(int start) { start_ = start; }
+  // Not owned; nullptr: no journal. Shared by the copies ForStart makes.
+  void set_journal(EvaluationJournal* journal) { journal_ = journal; }
+  void set_stop(const std::atomic<bool>* stop) { stop_ = stop; }
+  void set_progress(CalibProgressFunction progress);
   const std::vector<Evaluation>& history() const { return history_; }
 
+  // A copy for fitting start `start` on its own thread: the same spec, journal, stop flag
+  // and progress counters, an empty history.
+  CalibObjective ForStart(int start) const;
+
  private:
+  // Answers one candidate: from the journal (*replayed = true), or by simulating (and
+  // journaling). nullopt when stopped first.
+  std::optional<TargetSeries> Answer(const std::vector<double>& x, bool* replayed) const;
+  void Report(const Evaluation& e, bool replayed) const;
+
+  // Progress counters shared by the copies of one calibration.
+  struct Counters {
+    std::mutex mutex;
+    CalibProgress progress;
+    CalibProgressFunction report;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  };
+
   CalibSpec spec_;
   Config base_;
   std::vector<std::string> target_units_;
@@ -71,6 +127,9 @@ class CalibObjective {
   int num_residuals_ = 0;
   int threads_ = 0;
   int start_ = 0;
+  EvaluationJournal* journal_ = nullptr;
+  const std::atomic<bool>* stop_ = nullptr;
+  std::shared_ptr<Counters> counters_ = std::make_shared<Counters>();
   std::vector<Evaluation> history_;
 };
 

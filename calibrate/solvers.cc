@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 
@@ -56,12 +57,36 @@ std::vector<std::vector<double>> PerturbedPoints(const std::vector<double>& x, c
 class BatchedCost : public ceres::CostFunction {
  public:
   BatchedCost(const BatchResidualFunction* residuals, int n, int m, const Bounds* bounds,
-              double step, int* evaluations)
-      : residuals_(residuals), bounds_(bounds), step_(step), evaluations_(evaluations) {
+              double step, int* evaluations, std::exception_ptr* error)
+      : residuals_(residuals),
+        bounds_(bounds),
+        step_(step),
+        evaluations_(evaluations),
+        error_(error) {
     mutable_parameter_block_sizes()->push_back(n);
     set_num_residuals(m);
   }
+  // An exception of the residual function (e.g. an interruption) is kept for the caller to
+  // rethrow once Ceres has returned, and the budget callback aborts the solve at the end of
+  // the iteration. Until then Ceres gets zeros (quietly; a failed evaluation would be logged),
+  // which are never used.
   bool Evaluate(double const* const* parameters, double* out, double** jacobians) const override {
+    if (!*error_) {
+      try {
+        return EvaluateOrThrow(parameters, out, jacobians);
+      } catch (...) {
+        *error_ = std::current_exception();
+      }
+    }
+    const int n = parameter_block_sizes()[0];
+    const int m = num_residuals();
+    std::fill(out, out + m, 0.0);
+    if (jacobians && jacobians[0]) std::fill(jacobians[0], jacobians[0] + m * n, 0.0);
+    return true;
+  }
+
+ private:
+  bool EvaluateOrThrow(double const* const* parameters, double* out, double** jacobians) const {
     const int n = parameter_block_sizes()[0];
     const int m = num_residuals();
     const std::vector<double> x(parameters[0], parameters[0] + n);
@@ -104,25 +129,29 @@ class BatchedCost : public ceres::CostFunction {
     return true;
   }
 
- private:
   const BatchResidualFunction* residuals_;
   const Bounds* bounds_;
   double step_;
   int* evaluations_;
+  std::exception_ptr* error_;
   mutable std::vector<double> last_x_, last_r_;
 };
 
-// Stops the solver once the evaluation budget is spent.
+// Stops the solver once the evaluation budget is spent, or aborts it after an exception of
+// the residual function.
 class EvaluationBudget : public ceres::IterationCallback {
  public:
-  EvaluationBudget(const int* evaluations, int max) : evaluations_(evaluations), max_(max) {}
+  EvaluationBudget(const int* evaluations, int max, const std::exception_ptr* error)
+      : evaluations_(evaluations), max_(max), error_(error) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    if (*error_) return ceres::SOLVER_ABORT;
     return *evaluations_ >= max_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
   }
 
  private:
   const int* evaluations_;
   int max_;
+  const std::exception_ptr* error_;
 };
 
 }  // namespace
@@ -158,20 +187,22 @@ FitResult FitCeresBatched(const BatchResidualFunction& residuals, int num_residu
                           int max_evaluations) {
   FitResult result;
   const int n = static_cast<int>(x0.size());
+  std::exception_ptr error;
   ceres::Problem problem;
   problem.AddResidualBlock(
-      new BatchedCost(&residuals, n, num_residuals, &bounds, step, &result.evaluations), nullptr,
-      x0.data());
+      new BatchedCost(&residuals, n, num_residuals, &bounds, step, &result.evaluations, &error),
+      nullptr, x0.data());
   for (int i = 0; i < n; ++i) {
     if (!bounds.lower.empty()) problem.SetParameterLowerBound(x0.data(), i, bounds.lower[i]);
     if (!bounds.upper.empty()) problem.SetParameterUpperBound(x0.data(), i, bounds.upper[i]);
   }
-  EvaluationBudget budget(&result.evaluations, max_evaluations);
+  EvaluationBudget budget(&result.evaluations, max_evaluations, &error);
   ceres::Solver::Options options = TrustRegionOptions();
   options.num_threads = 1;  // parallelism is in the batch
   options.callbacks.push_back(&budget);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  if (error) std::rethrow_exception(error);
   result.x = x0;
   result.cost = summary.final_cost;
   result.message = summary.BriefReport();
@@ -202,7 +233,7 @@ FitResult FitCeres(const ResidualFunction& residuals, int num_residuals, std::ve
 }
 
 FitResult FitNlopt(const ResidualFunction& residuals, std::vector<double> x0, const Bounds& bounds,
-                   const std::string& algorithm, int max_evaluations) {
+                   const std::string& algorithm, int max_evaluations, std::uint64_t seed) {
   nlopt::algorithm algo;
   if (algorithm == "bobyqa") {
     algo = nlopt::LN_BOBYQA;
@@ -221,17 +252,32 @@ FitResult FitNlopt(const ResidualFunction& residuals, std::vector<double> x0, co
   if (!bounds.lower.empty()) opt.set_lower_bounds(bounds.lower);
   if (!bounds.upper.empty()) opt.set_upper_bounds(bounds.upper);
   opt.set_maxeval(max_evaluations);
+  // The random numbers of the global methods (crs2, isres) come from NLopt's per-thread
+  // generator: seeded here, on the thread that runs the whole optimisation.
+  nlopt::srand(static_cast<unsigned long>(seed));
   opt.set_xtol_rel(1e-10);
   opt.set_ftol_abs(1e-14);
+  // An exception of the residual function (e.g. an interruption) stops NLopt and is
+  // rethrown here as it was (NLopt's wrapper would turn it into a generic failure).
   struct Data {
     const ResidualFunction* f;
     int* evaluations;
-  } data{&residuals, &result.evaluations};
+    nlopt::opt* opt;
+    std::exception_ptr error;
+  } data{&residuals, &result.evaluations, &opt, nullptr};
   opt.set_min_objective(
       [](const std::vector<double>& x, std::vector<double>&, void* d) -> double {
         auto* data = static_cast<Data*>(d);
+        if (data->error) return std::numeric_limits<double>::max();
+        double c = 0.0;
+        try {
+          c = HalfSquaredNorm((*data->f)(x));
+        } catch (...) {
+          data->error = std::current_exception();
+          data->opt->force_stop();
+          return std::numeric_limits<double>::max();
+        }
         ++*data->evaluations;
-        const double c = HalfSquaredNorm((*data->f)(x));
         // A failed evaluation is a large cost, never a crash.
         return std::isfinite(c) ? c : std::numeric_limits<double>::max();
       },
@@ -243,6 +289,7 @@ FitResult FitNlopt(const ResidualFunction& residuals, std::vector<double> x0, co
   } catch (const std::exception& e) {
     result.message = std::string("nlopt stopped: ") + e.what();
   }
+  if (data.error) std::rethrow_exception(data.error);
   result.x = x0;
   result.cost = best;
   return result;

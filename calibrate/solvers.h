@@ -2,6 +2,7 @@
 // (derivative-free local and global), behind one interface over a residual function.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -33,7 +34,8 @@ FitResult FitCeres(const ResidualFunction& residuals, int num_residuals, std::ve
 // The same with the central-difference Jacobian computed here: the 2n perturbed points of one
 // Jacobian (x +- step e_i, kept within the bounds) go to `residuals` as one batch, so they can
 // run in parallel. `step` is absolute in x; `max_evaluations` bounds the points evaluated
-// (a Jacobian costs 2n), checked between iterations.
+// (a Jacobian costs 2n), checked between iterations. An exception of `residuals` aborts the
+// solve and is rethrown once Ceres has returned.
 FitResult FitCeresBatched(const BatchResidualFunction& residuals, int num_residuals,
                           std::vector<double> x0, const Bounds& bounds, double step,
                           int max_evaluations);
@@ -43,9 +45,13 @@ std::vector<std::vector<double>> CentralJacobian(const BatchResidualFunction& re
                                                  const std::vector<double>& x, const Bounds& bounds,
                                                  double step);
 
-// NLopt with the named algorithm ("bobyqa", "crs2", "isres", "direct").
+// NLopt with the named algorithm ("bobyqa", "crs2", "isres", "direct"). NLopt calls the
+// objective one point at a time, on the calling thread. The random numbers of crs2 and
+// isres come from NLopt's generator, seeded with `seed` (it is per thread, so fits on
+// different threads do not disturb each other). An exception of `residuals` stops the
+// optimisation and is rethrown.
 FitResult FitNlopt(const ResidualFunction& residuals, std::vector<double> x0, const Bounds& bounds,
-                   const std::string& algorithm, int max_evaluations);
+                   const std::string& algorithm, int max_evaluations, std::uint64_t seed = 1);
 
 std::string CeresVersion();
 std::string NloptVersion();
