@@ -106,7 +106,7 @@ int RunCalibrateCommand(const CalibrateOptions& c) {
               << " evaluations of an earlier run replayed from " << options.journal << "\n";
   }
   std::cout << "genu calibrate: " << CalibSolverName(spec.solver) << ", " << result.history.size()
-            << " simulations, cost " << result.cost << "\n";
+            << " evaluations, cost " << result.cost << "\n";
   for (size_t j = 0; j < spec.parameters.size(); ++j) {
     std::cout << "  " << spec.parameters[j].path << " = " << result.values[j] << " +- "
               << result.standard_error[j] << "\n";
