@@ -1,5 +1,6 @@
 // `genu calibrate` end to end: a tiny fit writes the result file and the override TOML next
-// to it; bad input is exit code 2 with one line per problem naming file, key, value and rule.
+// to it, with a progress line on stderr unless -q; bad input is exit code 2 with one line per
+// problem naming file, key, value and rule.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -49,6 +50,11 @@ TEST(CalibrateCli, WritesResultAndOverrideToml) {
                                (dir / "fit.h5").string() + " --threads 1");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("target mcl_anterior"), std::string::npos) << r.output;
+  // The progress line: evaluations, the best cost and its parameters, the time.
+  EXPECT_NE(r.output.find("genu calibrate: 1 evaluations (0 replayed), best cost "),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "fit.h5.journal"));
   EXPECT_TRUE(std::filesystem::exists(dir / "fit.h5"));
   ASSERT_TRUE(std::filesystem::exists(dir / "fit.toml"));
   Config layered = Config::Defaults();
@@ -56,6 +62,11 @@ TEST(CalibrateCli, WritesResultAndOverrideToml) {
   EXPECT_GE(layered.Number(calib_test::kMclAnterior), 5.0);
   EXPECT_LE(layered.Number(calib_test::kMclAnterior), 80.0);
   EXPECT_EQ(layered.Number("activity.end_flexion_deg"), 6.0);
+  // Quiet: no progress line.
+  const CommandResult quiet = Genu("calibrate " + (dir / "spec.toml").string() + " -o " +
+                                   (dir / "quiet.h5").string() + " --threads 1 -q");
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("best cost"), std::string::npos) << quiet.output;
 }
 
 TEST(CalibrateCli, BadInputIsExitTwoWithEveryProblem) {
