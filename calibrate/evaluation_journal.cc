@@ -1,5 +1,8 @@
 #include "calibrate/evaluation_journal.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -114,6 +117,13 @@ EvaluationJournal::EvaluationJournal(const std::string& path, const std::string&
     header.status = kCalibJournalSchema;
     header.config_hash = identity;
     journal_->Append(SerializeRecord(header));
+    // The new file's folder entry too, so that a power loss does not lose the whole journal.
+    const fs::path dir = fs::path(path_).parent_path();
+    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      ::fsync(fd);
+      ::close(fd);
+    }
   }
 }
 
