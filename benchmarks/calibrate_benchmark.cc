@@ -22,6 +22,9 @@ solver = "ceres"
 "activity.end_flexion_deg" = 6.0
 "activity.duration_s" = 0.2
 "activity.blend_s" = 0.05
+# A bend this fast tracks with light gains (the default ones are for the 4.5 s bend).
+"activity.controller.kd_n_s_per_deg" = 0.8
+"activity.controller.kacc_n_s2_per_deg" = 0.005
 "solver.settle" = false
 [calibrate.parameters."subject.ligaments.mcl_anterior.stiffness_n_per_mm"]
 lower = 5.0

@@ -13,6 +13,22 @@
 // and upper body's mass and inertia carry the torso weight-shift factor of the activity
 // (MODEL.md §5.5, Model::torso_mass); the contralateral hip spring acts on the pelvis at the hip
 // centre (Model::hip_spring) and has its own source, qfrc_hip_spring.
+//
+// Posture moments (Model::posture, docs/posture_moments.md): the hip's muscles hold the pelvis
+// and the ankle's hold the tibia statically, as couples between the bodies on each side of the
+// joint that cancel the static moment about the joint centre of every load on the held side:
+//
+//   M_hip   = -[ S (r_cm x f m_pelvis g) + M_muscle,pelvis ]                 about the hip
+//   M_ankle = -sum_{B above the ankle} [ r_cm,B x m_B g + r_Bo x F_muscle,B + M_muscle,B ]
+//             - r_hip x F_hip_spring                                          about the ankle
+//
+// (r from the joint centre; forces between two bodies of the held side cancel, so ligaments
+// and contacts drop out). S keeps the sagittal and axial parts of the upper body's weight moment
+// and (f - 1)/f of its frontal part, f the torso-mass factor: in double-leg support (f = 1) the
+// other leg's hip force holds the half upper body's frontal moment, in single-leg support (f = 2)
+// the abductors hold all of it (Model::torso_mass). The couples are linear in the muscle forces, so
+// the quadriceps' share joins qfrc_quadriceps_unit. Their source is qfrc_posture; what is left for
+// the prescription to hold (pelvis_holding_moment) is then the upper body's inertia alone.
 #include "engine/forward.h"
 
 #include <algorithm>
@@ -39,6 +55,44 @@ Eigen::Vector3d HipSpringForce(const Model& model, const BodyKinematics& pelvis)
   const HipSpring& h = model.hip_spring;
   const double z = pelvis.p_NoBo_N.z() - h.z0_m, zdot = pelvis.v_NBo_N.z();
   return Eigen::Vector3d(0.0, 0.0, -(h.stiffness_N_per_m * z + h.damping_N_s_per_m * zdot));
+}
+
+// The static posture moments of the header for muscle force system `muscle`; gravity and the
+// hip spring enter with weight `loads` (1 for the whole, 0 for a muscle group's share alone).
+void PostureMomentsOf(const Model& model, const Workspace& ws, const BodyWrenches& muscle,
+                      double loads, Eigen::Vector3d& hip_N_m, Eigen::Vector3d& ankle_N_m) {
+  hip_N_m.setZero();
+  ankle_N_m.setZero();
+  const Eigen::Vector3d& p_hip = ws.body[kPelvis].p_NoBo_N;  // the pelvis origin is the hip
+  const Eigen::Vector3d& p_ankle = ws.body[kFoot].p_NoBo_N;  // the foot origin is the ankle
+  if (model.posture.hip) {
+    const BodyKinematics& k = ws.body[kPelvis];
+    const double f = MassFactor(model, kPelvis, ws.time_s);
+    const double m = f * model.bodies[kPelvis].mass_kg;
+    Eigen::Vector3d gravity = (k.p_NoBcm_N - p_hip).cross(loads * m * model.gravity_N);
+    // Frontal plane (about ground X): in double-leg support the other hip's force balances the
+    // upper body's share, in single-leg support (factor 2) the abductors carry all of it.
+    gravity.x() *= (f - 1.0) / f;
+    hip_N_m =
+        -(gravity + muscle.moment_N[kPelvis] + (k.p_NoBo_N - p_hip).cross(muscle.force_N[kPelvis]));
+  }
+  if (model.posture.ankle) {
+    for (int b : {kTibia, kInsert, kFemur, kPatella, kPelvis}) {
+      const BodyKinematics& k = ws.body[b];
+      const double m = MassFactor(model, b, ws.time_s) * model.bodies[b].mass_kg;
+      ankle_N_m -= (k.p_NoBcm_N - p_ankle).cross(loads * m * model.gravity_N) + muscle.moment_N[b] +
+                   (k.p_NoBo_N - p_ankle).cross(muscle.force_N[b]);
+    }
+    ankle_N_m -= (p_hip - p_ankle).cross(loads * ws.hip_spring_force_N);
+  }
+}
+
+// Generalised force of the posture couples: +hip on the pelvis, -hip on the femur, +ankle on the
+// tibia, -ankle on the foot.
+VectorQ ProjectPosture(const Workspace& ws, const Eigen::Vector3d& hip_N_m,
+                       const Eigen::Vector3d& ankle_N_m) {
+  return (ws.body[kPelvis].J_w - ws.body[kFemur].J_w).transpose() * hip_N_m +
+         (ws.body[kTibia].J_w - ws.body[kFoot].J_w).transpose() * ankle_N_m;
 }
 
 }  // namespace
@@ -79,9 +133,16 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
   ws.qfrc_contact = Project(ws.body, ws.wrench_contact);
   ws.hip_spring_force_N = HipSpringForce(model, ws.body[kPelvis]);
   ws.qfrc_hip_spring.noalias() = ws.body[kPelvis].J_o.transpose() * ws.hip_spring_force_N;
+  PostureMomentsOf(model, ws, ws.wrench_muscle, 1.0, ws.hip_moment_N_m, ws.ankle_moment_N_m);
+  ws.qfrc_posture = ProjectPosture(ws, ws.hip_moment_N_m, ws.ankle_moment_N_m);
+  if (model.posture.hip || model.posture.ankle) {
+    Eigen::Vector3d hip_unit, ankle_unit;
+    PostureMomentsOf(model, ws, ws.wrench_quadriceps_unit, 0.0, hip_unit, ankle_unit);
+    ws.qfrc_quadriceps_unit += ProjectPosture(ws, hip_unit, ankle_unit);
+  }
   // The one place where the sources are summed.
-  ws.qfrc_applied =
-      ws.qfrc_gravity + ws.qfrc_ligament + ws.qfrc_muscle + ws.qfrc_contact + ws.qfrc_hip_spring;
+  ws.qfrc_applied = ws.qfrc_gravity + ws.qfrc_ligament + ws.qfrc_muscle + ws.qfrc_contact +
+                    ws.qfrc_hip_spring + ws.qfrc_posture;
   ws.mass_factor.compute(ws.mass_matrix);
   ws.qacc = ws.mass_factor.solve(ws.qfrc_applied - ws.qfrc_bias);
 }
@@ -98,7 +159,8 @@ void ComputeReactions(const Model& model, Workspace& ws) {
   };
   auto applied_moment = [&](int b) -> Eigen::Vector3d {
     return ws.wrench_ligament.moment_N[b] + ws.wrench_muscle.moment_N[b] +
-           ws.wrench_contact.moment_N[b];
+           ws.wrench_contact.moment_N[b] +
+           (b == kPelvis ? ws.hip_moment_N_m : Eigen::Vector3d::Zero());
   };
 
   // The one unknown load on body b that closes its Newton-Euler equations: force, and moment
@@ -115,7 +177,8 @@ void ComputeReactions(const Model& model, Workspace& ws) {
     const Eigen::Vector3d inertial = I * alpha + k.w_NB_N.cross(I * k.w_NB_N) + r_cm.cross(m * a);
     moment = inertial - r_cm.cross(m * model.gravity_N) - applied_moment(b);
   };
-  // Pelvis: the hip force, and the moment that keeps its prescribed orientation.
+  // Pelvis: the hip force, and the moment that keeps its prescribed orientation beyond the hip's
+  // posture moment.
   missing_load(kPelvis, ws.hip_force_on_pelvis_N, ws.pelvis_holding_moment_N);
   // Insert: what the tray exerts on it.
   missing_load(kInsert, ws.tray_force_on_insert_N, ws.tray_moment_on_insert_N);

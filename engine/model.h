@@ -163,6 +163,17 @@ struct HipSpring {
   double z0_m = 0.0;
 };
 
+// Who holds the prescribed pelvis and tibia (docs/posture_moments.md). With a joint's flag set,
+// that joint's muscles hold the body statically, as the hip extensors and abductors hold the
+// trunk and the plantarflexors hold the shank in a squat: a moment between the two bodies that
+// balances the static loads on the held side (gravity, muscles, the hip spring). Without it,
+// the prescription alone holds the body; where the prescription is a function of knee
+// flexion its constraint is workless, so the knee pays for the trunk's and shank's work.
+struct PostureMoments {
+  bool hip = false;    // +M_hip on the pelvis, -M_hip on the femur
+  bool ankle = false;  // +M_ankle on the tibia, -M_ankle on the foot
+};
+
 enum class ActivityDriver { kFlexion, kTime };
 
 enum class IntegratorKind { kDormandPrince45, kRosenbrock2 };
@@ -212,6 +223,7 @@ struct Model {
   TimedMotion timed;
   TorsoMassWindows torso_mass;
   HipSpring hip_spring;
+  PostureMoments posture;
   ControllerGains controller;
   Polynomial hamstrings_force_N;     // of knee flexion, deg
   Polynomial gastrocnemius_force_N;  // of knee flexion, deg

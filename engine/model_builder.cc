@@ -158,6 +158,18 @@ void ReadMusclesAndController(const Config& c, Model& m) {
   g.ki_N_per_deg_s = c.Number("activity.controller.ki_n_per_deg_s", 0.0, 1e6);
   g.kd_N_s_per_deg = c.Number("activity.controller.kd_n_s_per_deg", 0.0, 1e6);
   g.kacc_N_s2_per_deg = c.Number("activity.controller.kacc_n_s2_per_deg", 0.0, 1e6);
+  // Posture moments (docs/posture_moments.md): "static" or "none".
+  auto posture = [&](const char* key) {
+    const std::string value = c.String(key);
+    if (value != "static" && value != "none") {
+      c.Problem(key,
+                "valid values are \"static\" (the joint's muscles hold the prescribed body) "
+                "and \"none\" (the prescription alone holds it)");
+    }
+    return value == "static";
+  };
+  m.posture.hip = posture("activity.hip_moment");
+  m.posture.ankle = posture("activity.ankle_moment");
 }
 
 // A flexion-driven activity (deep knee bend): the ramp and the polynomials of flexion.

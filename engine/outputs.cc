@@ -167,6 +167,9 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
       val([](const Workspace& w) { return w.qfrc_muscle[kKneeFlexion]; }));
   out("knee_flexion_contact_N_m", "N m", "generalised force of the contacts on knee flexion",
       val([](const Workspace& w) { return w.qfrc_contact[kKneeFlexion]; }));
+  out("knee_flexion_posture_N_m", "N m",
+      "generalised force of the hip and ankle posture moments on knee flexion",
+      val([](const Workspace& w) { return w.qfrc_posture[kKneeFlexion]; }));
 
   // Reactions, in ground.
   auto vec3 = [&](const std::string& base, const char* units, const std::string& desc, auto get) {
@@ -178,10 +181,28 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   };
   vec3("hip_force", "N", "hip joint force on the pelvis",
        [](const Workspace& w) { return w.hip_force_on_pelvis_N; });
-  vec3("pelvis_holding_moment", "N_m", "moment holding the pelvis on its prescribed orientation",
+  vec3("pelvis_holding_moment", "N_m",
+       "moment holding the pelvis on its prescribed orientation beyond the hip moment",
        [](const Workspace& w) { return w.pelvis_holding_moment_N; });
+  vec3("hip_moment", "N_m", "hip posture moment on the pelvis from the femur",
+       [](const Workspace& w) { return w.hip_moment_N_m; });
+  vec3("ankle_moment", "N_m", "ankle posture moment on the tibia from the foot",
+       [](const Workspace& w) { return w.ankle_moment_N_m; });
   vec3("ground_force", "N", "ground reaction force on the foot",
        [](const Workspace& w) { return w.ground_force_N; });
+  out("centre_of_mass_ap_mm", "mm",
+      "model's centre of mass (its share of the upper body included) ahead of the foot-ground "
+      "point, along ground X: near 0 while the stance is balanced over the midfoot",
+      val([&](const Workspace& w) {
+        double mass = 0.0, moment = 0.0;
+        for (int b = 0; b < kNumBodies; ++b) {
+          const double mb =
+              (b == kPelvis ? m.torso_mass.Factor(w.time_s) : 1.0) * m.bodies[b].mass_kg;
+          mass += mb;
+          moment += mb * w.body[b].p_NoBcm_N.x();
+        }
+        return 1e3 * (moment / mass - m.p_NoGround_N.x());
+      }));
   out("hip_spring_force_z_N", "N", "contralateral hip spring force on the pelvis (ground Z)",
       val([](const Workspace& w) { return w.hip_spring_force_N.z(); }));
   vec3("tray_force", "N", "force of the tray on the insert",

@@ -323,7 +323,8 @@ std::vector<std::array<float, 3>> StlVertices(const std::string& path, uint32_t*
 TEST(Cli, ExportGeometryWritesPosedStlAndTransforms) {
   const std::string out = "/tmp/genu_cli_test_geometry.h5";
   ASSERT_EQ(Genu("simulate -q -o " + out +
-                 " --set activity.end_flexion_deg=30 --set activity.duration_s=1.0")
+                 " --set activity.end_flexion_deg=30 --set activity.duration_s=1.0 --set "
+                 "activity.blend_s=0.3")
                 .exit_code,
             0);
   const std::string dir = "/tmp/genu_cli_test_geometry";

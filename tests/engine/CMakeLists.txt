@@ -13,6 +13,7 @@ genu_test(engine_tests
     ligament_test.cc
     measured_activity_test.cc
     polynomial_surface_test.cc
+    posture_test.cc
     time_series_test.cc
     trial_table_test.cc
     stl_test.cc

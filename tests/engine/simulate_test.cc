@@ -1,10 +1,11 @@
 // The deep knee bend end to end: completion, MODEL.md §11's physiological checks, smooth
 // early flexion, convergence in tolerance and cloud density, and the guards.
 //
-// The peak forces of the bend to 120 deg exceed MODEL.md §11's ranges (~10 BW quadriceps):
-// the quadriceps alone must do the work of lowering the whole body because the prescribed
-// trunk and tibia do none (docs/deep_knee_bend.md). That check stays DISABLED_ until the hip's
-// share of the work is modelled; every other check runs on the default bend.
+// The peak forces of the bend to 120 deg still exceed MODEL.md §11's ranges by 10-25 % (5.6 BW
+// quadriceps, 5.6 BW patellofemoral, 4.5 BW tibiofemoral, with the hip and ankle doing their
+// own work, docs/posture_moments.md): the extensor mechanism's effective arm in deep flexion
+// (docs/deep_knee_bend.md §5). That check stays DISABLED_; every other check runs on the
+// default bend.
 #include "engine/simulate.h"
 
 #include <gtest/gtest.h>
@@ -138,9 +139,9 @@ void ExpectConverged(const SimulationResult& a, const SimulationResult& b, doubl
   }
 }
 
-// Convergence is checked on the bend's first 60 deg: beyond ~90 deg the extensor mechanism is
-// so marginal (~10 BW of F_Q, docs/deep_knee_bend.md) that the peaks move by 2-5 % when the
-// tolerance or step is halved; that part waits on the hip-work decision with the peak forces.
+// Convergence is checked on the bend's first 60 deg: on the full bend the peaks are set by the
+// stopping transient at 120 deg and move by 1-2 % when the tolerance or step is halved
+// (docs/deep_knee_bend.md §5).
 const std::vector<std::string> kTo60 = {"activity.end_flexion_deg=60", "activity.duration_s=2.5"};
 std::vector<std::string> To60(std::vector<std::string> more = {}) {
   more.insert(more.begin(), kTo60.begin(), kTo60.end());
