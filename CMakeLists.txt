@@ -27,6 +27,9 @@ include_directories(${PROJECT_SOURCE_DIR})
 
 # The project's own definitions (subjects, implants, activities) are compiled into genu.
 file(GLOB_RECURSE GENU_DATA_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/*.toml)
+# Not the validation run files: they read the measured data next to the repository
+# (../shared/data) through paths relative to themselves, so they only work from disk.
+list(FILTER GENU_DATA_FILES EXCLUDE REGEX "/data/validation/")
 
 add_subdirectory(engine)
 add_subdirectory(import)

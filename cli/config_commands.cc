@@ -55,7 +55,7 @@ int PrintConfig(const ConfigOptions& o) {
     const std::string path = table.empty() ? key : table + "." + key;
     std::string note = UnitOf(key);
     const ConfigEntry& entry = config.entries().at(path);
-    if (entry.source.rfind("data/", 0) != 0) {
+    if (!Config::IsEmbeddedSource(entry.source)) {
       // A key of a template other than the default one has no default value to show.
       note += (note.empty() ? "" : ", ") + std::string("set by ") + entry.source +
               (defaults.Has(path) ? ", default " + defaults.Text(path) : std::string());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -13,6 +14,11 @@
 #include "engine/embedded.h"
 
 namespace genu {
+
+struct ParsedToml {
+  toml::table table;
+};
+
 namespace {
 
 // Shortest of %.15g / %.17g that reads back to the same double.
@@ -251,19 +257,34 @@ void Config::SwitchTemplate(const std::string& section, const std::string& type,
   MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
 }
 
-void Config::MergeToml(std::string_view text, const std::string& source, bool allow_new_keys) {
-  toml::table table;
+namespace {
+
+// The parsed document, or nullopt after reporting "<source>:<line>:<column>: malformed TOML".
+template <typename OnProblem>
+std::optional<ParsedToml> Parse(std::string_view text, const std::string& source,
+                                OnProblem&& problem) {
   try {
-    table = toml::parse(text, source);
+    return ParsedToml{toml::parse(text, source)};
   } catch (const toml::parse_error& e) {
     std::ostringstream msg;
     msg << source << ":" << e.source().begin.line << ":" << e.source().begin.column
         << ": malformed TOML: " << e.description();
-    Report(msg.str());
-    return;
+    problem(msg.str());
+    return std::nullopt;
   }
+}
+
+}  // namespace
+
+void Config::MergeToml(std::string_view text, const std::string& source, bool allow_new_keys) {
+  const std::optional<ParsedToml> parsed =
+      Parse(text, source, [this](const std::string& m) { Report(m); });
+  if (parsed) MergeParsed(*parsed, source, allow_new_keys);
+}
+
+void Config::MergeParsed(const ParsedToml& parsed, const std::string& source, bool allow_new_keys) {
   std::vector<std::pair<std::string, ConfigValue>> leaves;
-  Flatten(table, "", source, leaves, [this](const std::string& m) { Report(m); });
+  Flatten(parsed.table, "", source, leaves, [this](const std::string& m) { Report(m); });
   const auto leaf = [&leaves](std::string_view path) -> const ConfigValue* {
     for (const auto& [p, v] : leaves) {
       if (p == path) return &v;
@@ -360,7 +381,19 @@ void Config::MergeToml(std::string_view text, const std::string& source, bool al
   }
 }
 
+bool Config::IsEmbeddedSource(std::string_view source) {
+  for (const EmbeddedFile& f : EmbeddedFiles()) {
+    if (f.name == source) return true;
+  }
+  return false;
+}
+
 void Config::MergeFile(const std::string& path) {
+  std::vector<std::string> chain;
+  MergeFileIncluded(path, chain);
+}
+
+void Config::MergeFileIncluded(const std::string& path, std::vector<std::string>& chain) {
   std::ifstream in(path);
   if (!in) {
     Report(path + ": cannot read the configuration file");
@@ -368,7 +401,68 @@ void Config::MergeFile(const std::string& path) {
   }
   std::stringstream text;
   text << in.rdbuf();
-  MergeToml(text.str(), path, /*allow_new_keys=*/false);
+  std::optional<ParsedToml> parsed =
+      Parse(text.str(), path, [this](const std::string& m) { Report(m); });
+  if (!parsed) return;
+
+  // The included files first, in order, each resolved against this file's folder.
+  if (const toml::node* node = parsed->table.get("include")) {
+    const std::string where = path + ": include = ";
+    std::ostringstream value;
+    const auto write = [&value](const toml::node& n) {
+      if (const auto name = n.value<std::string_view>()) {
+        value << '"' << *name << '"';
+      } else {
+        n.visit([&value](const auto& v) { value << v; });
+      }
+    };
+    if (const toml::array* a = node->as_array()) {
+      value << "[";
+      for (size_t i = 0; i < a->size(); ++i) {
+        if (i) value << ", ";
+        write(*a->get(i));
+      }
+      value << "]";
+    } else {
+      write(*node);
+    }
+    const toml::array* list = node->as_array();
+    const bool strings = list && std::all_of(list->begin(), list->end(),
+                                             [](const toml::node& e) { return e.is_string(); });
+    if (!strings) {
+      Report(where + value.str() +
+             ": expected an array of file names, e.g. include = [\"subject.toml\"]");
+    } else {
+      std::error_code ec;
+      chain.push_back(std::filesystem::weakly_canonical(path, ec).string());
+      for (const toml::node& e : *list) {
+        const std::string name(*e.value<std::string_view>());
+        std::filesystem::path file(name);
+        if (file.is_relative()) file = std::filesystem::path(path).parent_path() / file;
+        const std::string included = file.lexically_normal().string();
+        const std::string rule = where + value.str() + ": \"" + name + "\" (" + included + ")";
+        if (!std::filesystem::is_regular_file(included)) {
+          Report(rule +
+                 ": no such file (an included file is found relative to the folder of "
+                 "the file that includes it)");
+          continue;
+        }
+        const std::string canonical = std::filesystem::weakly_canonical(included, ec).string();
+        const auto seen = std::find(chain.begin(), chain.end(), canonical);
+        if (seen != chain.end()) {
+          std::string cycle;
+          for (auto it = seen; it != chain.end(); ++it) cycle += *it + " -> ";
+          Report(rule + ": include cycle " + cycle + canonical +
+                 " (a file may not include itself, directly or through the files it includes)");
+          continue;
+        }
+        MergeFileIncluded(included, chain);
+      }
+      chain.pop_back();
+    }
+    parsed->table.erase("include");
+  }
+  MergeParsed(*parsed, path, /*allow_new_keys=*/false);
 }
 
 void Config::Set(std::string_view assignment, const std::string& source) {

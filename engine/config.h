@@ -18,6 +18,8 @@
 
 namespace genu {
 
+struct ParsedToml;  // a parsed TOML document (engine/config.cc)
+
 // A configuration problem: names the source (file), the key, the value and the rule broken.
 class ConfigError : public std::runtime_error {
  public:
@@ -39,7 +41,15 @@ class Config {
   // Merges a TOML document. With allow_new_keys false, every key must already exist with a
   // value of the same kind (integers are numbers).
   void MergeToml(std::string_view text, const std::string& source, bool allow_new_keys);
-  void MergeFile(const std::string& path);  // a user file, new keys not allowed
+  // A user file, new keys not allowed. Its top-level `include = ["a.toml", ...]` names files
+  // merged first, in order, each with its own includes (paths relative to the including file's
+  // folder); the file's own keys follow. A missing file or a cycle is a problem naming the file,
+  // the key, the value and the rule (docs/design_rationale.md).
+  void MergeFile(const std::string& path);
+  // Whether `source` names an embedded data file (data/..., engine/embedded.h) rather than a
+  // file on disk: relative file paths set by an embedded file resolve against the working
+  // directory, those set by a file on disk against that file's folder.
+  static bool IsEmbeddedSource(std::string_view source);
   // "--set path=value": value is parsed as a TOML value (number, bool, "string", [array]).
   // `source` names the layer in messages (a sweep factor, say).
   void Set(std::string_view assignment, const std::string& source = "--set");
@@ -87,6 +97,10 @@ class Config {
   T Fail(std::string_view path, const std::string& rule) const;
   void SwitchTemplate(const std::string& section, const std::string& type,
                       const std::string& source);
+  void MergeParsed(const ParsedToml& parsed, const std::string& source, bool allow_new_keys);
+  // MergeFile with the chain of files including this one (their canonical paths), outermost
+  // first, for the cycle check.
+  void MergeFileIncluded(const std::string& path, std::vector<std::string>& chain);
   std::map<std::string, ConfigEntry, std::less<>> entries_;
   bool collecting_ = false;
   bool setting_ = false;  // merging a Set() assignment, not a file

@@ -486,7 +486,7 @@ MeshFileKey FileKey(const Config& c, const std::string& key, bool required) {
     return f;
   }
   std::filesystem::path path(f.value);
-  const bool from_file = f.source != "--set" && f.source.rfind("data/", 0) != 0;
+  const bool from_file = f.source != "--set" && !Config::IsEmbeddedSource(f.source);
   if (path.is_relative() && from_file) {
     path = std::filesystem::path(f.source).parent_path() / path;
   }

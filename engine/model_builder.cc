@@ -205,7 +205,7 @@ std::string ResolvePath(const Config& c, const std::string& key) {
   if (path.is_absolute()) return value;
   const auto it = c.entries().find(key);
   const std::string& source = it->second.source;
-  if (source == "--set" || source.rfind("data/", 0) == 0) return value;
+  if (source == "--set" || Config::IsEmbeddedSource(source)) return value;
   return (std::filesystem::path(source).parent_path() / path).lexically_normal().string();
 }
 

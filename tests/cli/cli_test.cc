@@ -162,6 +162,25 @@ TEST(Cli, ConfigFilesLayerInOrder) {
   EXPECT_NE(c.output.find(base + " + " + over + " is valid"), std::string::npos) << c.output;
 }
 
+TEST(Cli, AFileIncludesOthersBeforeItsOwnKeys) {
+  const std::string base =
+      WriteTemp("included_base.toml", "[implant.placement]\ntibial_slope_deg = 3.0\n");
+  const std::string run = WriteTemp("including_run.toml",
+                                    "include = [\"genu_cli_test_included_base.toml\"]\n"
+                                    "[implant.placement]\ntibial_varus_deg = 1.0\n");
+  const CommandResult r = Genu("config " + run);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("tibial_slope_deg = 3  # deg, set by " + base), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("tibial_varus_deg = 1  # deg, set by " + run), std::string::npos)
+      << r.output;
+  EXPECT_EQ(Genu("check " + run).exit_code, 0);
+  const std::string missing =
+      WriteTemp("including_missing.toml", "include = [\"genu_cli_test_no_such.toml\"]\n");
+  ExpectBadInput("check " + missing,
+                 {missing + ": include = [\"genu_cli_test_no_such.toml\"]", "no such file"});
+}
+
 TEST(CliBadInput, UnknownIntegratorListsTheValidOnes) {
   ExpectBadInput("check --set solver.integrator=euler " + WriteTemp("empty.toml", ""),
                  {"solver.integrator", "euler", "rosenbrock2, dormand_prince45"});

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -178,6 +182,98 @@ TEST(Config, ANewMemberAddsToTheSetAndMustBeComplete) {
   const std::string kind = ErrorOf(
       [&] { c.MergeToml("[subject.ligaments.k]\norigin_mm = \"x\"\n", "kind.toml", false); });
   EXPECT_NE(kind.find("expected an array of numbers"), std::string::npos) << kind;
+}
+
+// Files of the include tests in one temporary folder per process (ctest runs the cases of
+// this file as concurrent processes).
+std::filesystem::path IncludeDir() {
+  static const std::filesystem::path dir = [] {
+    const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                    ("genu_config_include_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(d / "sub" / "deeper");
+    return d;
+  }();
+  return dir;
+}
+
+std::string Write(const std::string& relative, const std::string& text) {
+  const std::filesystem::path path = IncludeDir() / relative;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(ConfigInclude, IncludedFilesLayerInOrderBeforeTheIncludingFilesOwnKeys) {
+  Write("first.toml", "[solver]\nmax_step_s = 1e-4\noutput_interval_s = 0.02\n");
+  Write("second.toml", "[solver]\nmax_step_s = 2e-4\n");
+  const std::string run = Write("run.toml",
+                                "include = [\"first.toml\", \"second.toml\"]\n"
+                                "[solver]\noutput_interval_s = 0.03\n");
+  Config c = Config::Defaults();
+  c.MergeFile(run);
+  EXPECT_EQ(c.Number("solver.max_step_s"), 2e-4);         // the later include wins
+  EXPECT_EQ(c.Number("solver.output_interval_s"), 0.03);  // the file's own keys win
+  EXPECT_EQ(c.entries().at("solver.max_step_s").source, (IncludeDir() / "second.toml").string());
+  EXPECT_EQ(c.entries().at("solver.output_interval_s").source, run);
+  EXPECT_FALSE(c.Has("include"));
+  // The opposite order gives the other value.
+  Config d = Config::Defaults();
+  d.MergeFile(Write("reversed.toml", "include = [\"second.toml\", \"first.toml\"]\n"));
+  EXPECT_EQ(d.Number("solver.max_step_s"), 1e-4);
+}
+
+TEST(ConfigInclude, PathsAreRelativeToTheIncludingFileAndIncludesNest) {
+  // run.toml -> sub/middle.toml -> sub/deeper/leaf.toml (named relative to sub/), and a
+  // relative data path set in the leaf resolves against the leaf's folder.
+  const std::string leaf = Write("sub/deeper/leaf.toml",
+                                 "[solver]\nmax_step_s = 3e-4\n[activity]\ntype = \"measured\"\n"
+                                 "kinematics_csv = \"trial.csv\"\n");
+  Write("sub/middle.toml",
+        "include = [\"deeper/leaf.toml\"]\n[solver]\noutput_interval_s = 0.04\n");
+  const std::string run = Write("nested.toml", "include = [\"sub/middle.toml\"]\n");
+  Config c = Config::Defaults();
+  c.MergeFile(run);
+  EXPECT_EQ(c.Number("solver.max_step_s"), 3e-4);
+  EXPECT_EQ(c.Number("solver.output_interval_s"), 0.04);
+  EXPECT_EQ(c.String("activity.type"), "measured");  // a template switch inside an include
+  EXPECT_EQ(c.entries().at("activity.kinematics_csv").source, leaf);
+  EXPECT_FALSE(Config::IsEmbeddedSource(leaf));
+  EXPECT_TRUE(Config::IsEmbeddedSource("data/solver.toml"));
+}
+
+TEST(ConfigInclude, ACycleNamesTheFileKeyValueAndRule) {
+  Write("a.toml", "include = [\"b.toml\"]\n");
+  Write("b.toml", "include = [\"a.toml\"]\n[solver]\nmax_step_s = 5e-4\n");
+  Config c = Config::Defaults();
+  const std::string b = (IncludeDir() / "b.toml").string();
+  const std::string e = ErrorOf([&] { c.MergeFile(Write("a.toml", "include = [\"b.toml\"]\n")); });
+  EXPECT_NE(e.find(b + ": include = [\"a.toml\"]: \"a.toml\""), std::string::npos) << e;
+  EXPECT_NE(e.find("include cycle"), std::string::npos) << e;
+  EXPECT_NE(e.find("a file may not include itself"), std::string::npos) << e;
+  // A file including itself, collected with the rest of its problems.
+  Config d = Config::Defaults();
+  d.CollectProblems();
+  d.MergeFile(Write("self.toml", "include = [\"self.toml\"]\n[solver]\nmax_step_s = 6e-4\n"));
+  ASSERT_EQ(d.problems().size(), 1u);
+  EXPECT_NE(d.problems()[0].find("include cycle"), std::string::npos) << d.problems()[0];
+  EXPECT_EQ(d.Number("solver.max_step_s"), 6e-4);  // its own keys still apply
+}
+
+TEST(ConfigInclude, AMissingFileOrAWrongKindIsAProblemNamingTheFile) {
+  const std::string run = Write("missing.toml", "include = [\"sub/nothing.toml\"]\n");
+  Config c = Config::Defaults();
+  const std::string e = ErrorOf([&] { c.MergeFile(run); });
+  EXPECT_NE(e.find(run + ": include = [\"sub/nothing.toml\"]: \"sub/nothing.toml\" (" +
+                   (IncludeDir() / "sub" / "nothing.toml").string() + "): no such file"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("relative to the folder of the file that includes it"), std::string::npos) << e;
+  const std::string kind =
+      ErrorOf([&] { c.MergeFile(Write("kind.toml", "include = \"a.toml\"\n")); });
+  EXPECT_NE(kind.find("kind.toml: include = \"a.toml\": expected an array of file names"),
+            std::string::npos)
+      << kind;
+  // `include` is a file's key, not a configuration key.
+  EXPECT_NE(ErrorOf([&] { c.Set("include=1"); }).find("unknown key include"), std::string::npos);
 }
 
 }  // namespace
