@@ -97,22 +97,27 @@ const BundleSpec kBundles[] = {
 // The reference subject's bundles JW's landmarks lack (scaled by height).
 const char* kReferenceBundles[] = {"mpml", "patellar_lateral", "patellar_medial"};
 
-// Settings of the JW mesh implant (docs/jw_subject.md has how they were chosen).
-std::string ImplantToml(const std::string& dir, double patella_si_mm) {
+// Settings of the JW mesh implant (docs/jw_subject.md has how they were chosen). The STL files
+// are checked under `dir` and written under `written_dir` (the same folder, perhaps named
+// relative to the output file).
+std::string ImplantToml(const std::string& dir, const std::string& written_dir,
+                        double patella_si_mm) {
   const std::filesystem::path d(dir);
-  const std::string contact = (d / "implant" / "contact").string();
+  const std::filesystem::path w(written_dir);
+  const auto stl = [&](const char* file) {
+    Require(d / file);
+    return Quote((w / file).generic_string());
+  };
   std::ostringstream s;
   s << "# JW's implant (4th Grand Challenge, cruciate-retaining with the eTibia load-cell tray) "
        "from its STL\n# surfaces (docs/implant_mesh.md, docs/jw_subject.md); written by genu "
        "import-grand-challenge.\n"
     << "[implant]\ntype = \"mesh\"\nfamily = \"pcr\"\nstl_unit = \"m\"\n"
     << "file_axes = \"-x +y -z\"               # CT frame: +X posterior, +Y superior, +Z medial\n"
-    << "\n[implant.femur]\nstl_file = "
-    << Quote(Require(d / "implant/contact/femoral_component.stl"))
-    << "\n\n[implant.insert]\nlateral_stl_file = "
-    << Quote(Require(d / "implant/contact/insert_lateral.stl"))
-    << "\nmedial_stl_file = " << Quote(Require(d / "implant/contact/insert_medial.stl"))
-    << "\nbase_stl_file = " << Quote(Require(d / "implant/full/tibial_insert.stl"))
+    << "\n[implant.femur]\nstl_file = " << stl("implant/contact/femoral_component.stl")
+    << "\n\n[implant.insert]\nlateral_stl_file = " << stl("implant/contact/insert_lateral.stl")
+    << "\nmedial_stl_file = " << stl("implant/contact/insert_medial.stl")
+    << "\nbase_stl_file = " << stl("implant/full/tibial_insert.stl")
     << "   # underside = tray plane\n"
     << "fit_height_mm = 2.0     # the dishes; the flat rims 6 mm above the dwell points are left "
        "out\nfit_degree = 8\nfit_tolerance_mm = 0.05\nfit_max_residual_mm = 0.25\n"
@@ -121,15 +126,13 @@ std::string ImplantToml(const std::string& dir, double patella_si_mm) {
        "deg.\n[implant.trochlea]\naxis_ap_mm = 8.0\naxis_si_mm = 18.5\nangle_start_deg = "
        "-90.0\nangle_end_deg = 25.0\nhalf_width_mm = 18.0\nfit_degree = 10\n"
        "fit_tolerance_mm = 0.1\nfit_max_residual_mm = 0.5\n"
-    << "\n[implant.patella]\nstl_file = "
-    << Quote(Require(d / "implant/contact/patellar_button.stl"))
+    << "\n[implant.patella]\nstl_file = " << stl("implant/contact/patellar_button.stl")
     << "\nreference_si_mm = " << Num(patella_si_mm, 1)
     << "     # a 50 mm patellar ligament at the reference pose\n"
     << "\n# The placement is in the geometry: the meshes and landmarks share the CT's "
        "orientation.\n"
     << "[implant.placement]\ntibial_slope_deg = 0.0\ntibial_varus_deg = 0.0\n"
        "tibial_rotation_deg = 0.0\nfemoral_rotation_deg = 0.0\npatellar_height_mm = 0.0\n";
-  (void)contact;
   return s.str();
 }
 
@@ -157,11 +160,19 @@ PcrReferencePoses Poses(const MeshImplant& implant, double patella_si_m) {
 GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
                                           const GrandChallengeOptions& options) {
   const std::string dir = std::filesystem::absolute(dir_in).lexically_normal().string();
+  // The data folder as the written files name it: absolute, or relative to the output folder.
+  std::string written_dir = dir;
+  if (!options.paths_relative_to.empty()) {
+    const std::filesystem::path base =
+        std::filesystem::absolute(options.paths_relative_to).lexically_normal();
+    written_dir = std::filesystem::path(dir).lexically_relative(base).generic_string();
+    if (written_dir.empty()) written_dir = dir;  // another root: no relative path exists
+  }
   GrandChallengeImport out;
   const double scale = options.height_m / kReferenceHeight_m;
 
   // The implant first (its frames are the bodies' frames), with a provisional patella height.
-  std::string implant_toml = ImplantToml(dir, 20.0);
+  std::string implant_toml = ImplantToml(dir, dir, 20.0);
   out.implant = BuildJwImplant(implant_toml);
   const PcrImplantGeometry& g = out.implant.geometry;
 
@@ -224,8 +235,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   }
   const double patella_si_m = 0.5 * (lo + hi);
   out.patellar_ligament_length_m = ligament_length(patella_si_m, &out.p_FoPo_F);
-  implant_toml = ImplantToml(dir, patella_si_m / kMm);
-  out.implant_toml = implant_toml;
+  out.implant_toml = ImplantToml(dir, written_dir, patella_si_m / kMm);
 
   // Anatomical checks at the reference pose (rotations identity at full extension).
   for (const ImportedBundle& b : out.bundles) {
@@ -251,7 +261,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   std::ostringstream s;
   s << "# Subject JW (4th Grand Challenge; Fregly et al. 2012, J Orthop Res 30:503), right knee, "
        "cruciate-retaining TKA.\n# Written by genu import-grand-challenge from "
-    << dir
+    << written_dir << (options.paths_relative_to.empty() ? "" : " (relative to this file)")
     << ".\n# Ligament attachments: the data's landmarks (CT frame -> genu axes -> component "
        "frames); everything\n# else: the reference subject scaled by height "
     << Num(options.height_m) << " / " << Num(kReferenceHeight_m) << " = " << Num(scale, 4)
@@ -332,10 +342,17 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   std::ostringstream run;
   run << "# Run file for JW (genu import-grand-challenge): subject (subject.toml) and implant "
          "(implant.toml)\n# in one configuration over the default activity and solver settings.\n"
-         "#   genu simulate run.toml -o jw.h5\n\n"
-      << out.subject_toml << "\n"
-      << out.implant_toml;
+         "#   genu simulate run.toml -o jw.h5\n";
+  if (!options.command.empty()) run << "# Regenerate: " << options.command << "\n";
+  run << "\n" << out.subject_toml << "\n" << out.implant_toml;
   out.run_toml = run.str();
+  std::ostringstream both;
+  both << "# Subject JW and its implant in one configuration (genu import-grand-challenge): "
+          "layer it first,\n# or include it from a run file: include = [\"jw_subject.toml\"] "
+          "(docs/jw_subject.md).\n";
+  if (!options.command.empty()) both << "# Regenerate: " << options.command << "\n";
+  both << "\n" << out.subject_toml << "\n" << out.implant_toml;
+  out.subject_implant_toml = both.str();
 
   std::ostringstream r;
   r << "genu import-grand-challenge report for " << dir << "\n";
@@ -366,6 +383,20 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   return out;
 }
 
+namespace {
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace
+
+void WriteGrandChallengeSubjectFile(const GrandChallengeImport& imported, const std::string& path) {
+  WriteText(path, imported.subject_implant_toml);
+}
+
 void WriteGrandChallengeImport(const GrandChallengeImport& imported, const std::string& out_dir) {
   std::filesystem::create_directories(out_dir);
   const std::pair<const char*, const std::string*> files[] = {
@@ -374,10 +405,7 @@ void WriteGrandChallengeImport(const GrandChallengeImport& imported, const std::
       {"run.toml", &imported.run_toml},
       {"import_report.txt", &imported.report}};
   for (const auto& [name, text] : files) {
-    const std::string path = (std::filesystem::path(out_dir) / name).string();
-    std::ofstream f(path);
-    f << *text;
-    if (!f) throw std::runtime_error(path + ": cannot write");
+    WriteText((std::filesystem::path(out_dir) / name).string(), *text);
   }
 }
 

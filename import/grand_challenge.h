@@ -25,6 +25,12 @@ namespace genu {
 struct GrandChallengeOptions {
   double body_mass_kg = 66.7;  // JW (shared/data/README.md)
   double height_m = 1.68;
+  // "" writes the data set's STL files (and the folder named in the headers) as absolute paths;
+  // a folder writes them relative to it: the folder of the written files, so that they work
+  // wherever the data set sits at the same place relative to them (a relative path in a
+  // configuration file resolves against that file's folder).
+  std::string paths_relative_to;
+  std::string command;  // the command that regenerates the files, for their headers ("": none)
 };
 
 // A ligament bundle built from a landmark pair, in genu body frames (m).
@@ -39,6 +45,8 @@ struct ImportedBundle {
 
 struct GrandChallengeImport {
   std::string subject_toml, implant_toml, run_toml, report;
+  std::string subject_implant_toml;  // subject and implant in one file (run.toml's keys), for
+                                     // including from run files
   MeshImplant implant;
   std::vector<ImportedBundle> bundles;
   Eigen::Vector3d p_ToFo_T = Eigen::Vector3d::Zero();  // femur origin in T, reference pose, m
@@ -55,5 +63,9 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir,
 // Writes subject.toml, implant.toml, run.toml and import_report.txt into out_dir (created if
 // needed); throws std::runtime_error naming a file that cannot be written.
 void WriteGrandChallengeImport(const GrandChallengeImport& imported, const std::string& out_dir);
+
+// Writes subject_implant_toml to path; throws std::runtime_error naming a file that cannot be
+// written.
+void WriteGrandChallengeSubjectFile(const GrandChallengeImport& imported, const std::string& path);
 
 }  // namespace genu

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "engine/model_builder.h"
@@ -132,6 +133,43 @@ TEST(GrandChallengeJw, ImportWritesFilesAndTheModelBuildsAndSettles) {
   separate.MergeFile(out + "/subject.toml");
   separate.MergeFile(out + "/implant.toml");
   EXPECT_EQ(BuildModel(separate).q_initial, m.q_initial);
+}
+
+// data/validation/jw_subject.toml is the importer's output with paths relative to its folder,
+// for the data folder at ../shared/data next to the repository (GENU_SHARED_DATA elsewhere
+// would name other relative paths, so only that place is compared).
+TEST(GrandChallengeJw, TheCommittedSubjectFileIsWhatTheImporterWrites) {
+  const std::filesystem::path source(GENU_SOURCE_DIR);
+  const std::filesystem::path data = source / ".." / "shared" / "data" / "gc4-jw";
+  if (!std::filesystem::exists(data / "landmarks")) {
+    GTEST_SKIP() << "../shared/data/gc4-jw is absent next to the repository";
+  }
+  const std::filesystem::path committed = source / "data" / "validation" / "jw_subject.toml";
+  std::ifstream in(committed);
+  ASSERT_TRUE(in) << committed;
+  std::stringstream text;
+  text << in.rdbuf();
+  GrandChallengeOptions options;
+  options.paths_relative_to = (source / "data" / "validation").string();
+  // The command in the file's header (run from the repository root).
+  options.command =
+      "genu import-grand-challenge ../shared/data/gc4-jw --subject-file "
+      "data/validation/jw_subject.toml --relative-paths";
+  const GrandChallengeImport regenerated =
+      ImportGrandChallenge(data.lexically_normal().string(), options);
+  EXPECT_EQ(regenerated.subject_implant_toml, text.str())
+      << "regenerate it with: build/" << options.command;
+  // Its relative STL paths name the data's files, whatever the working directory.
+  Config c = Config::Defaults();
+  c.MergeFile(committed.string());
+  for (const char* key : {"implant.femur.stl_file", "implant.insert.lateral_stl_file",
+                          "implant.insert.medial_stl_file", "implant.insert.base_stl_file",
+                          "implant.patella.stl_file"}) {
+    const std::string value = c.String(key);
+    EXPECT_TRUE(std::filesystem::path(value).is_relative()) << key << " = " << value;
+    EXPECT_TRUE(std::filesystem::is_regular_file(committed.parent_path() / value))
+        << key << " = " << value;
+  }
 }
 
 TEST(GrandChallenge, MissingDataIsNamed) {
