@@ -1,8 +1,8 @@
 // A short measured-motion simulation end to end: the first second of subject JW's two-leg
-// squat (4th Grand Challenge, shared/data/gc4-jw/trials/2legsquat1, knee 10 -> 55 deg) from
-// examples/gc4_jw_2legsquat1.toml, which must complete and track the measured knee flexion
-// within 3 deg. Skipped with a message when the shared data folder is absent (set
-// GENU_SHARED_DATA to point elsewhere).
+// squat (4th Grand Challenge, shared/data/gc4-jw/trials/2legsquat1, knee 10 -> 55 deg) with
+// the activity of data/validation/jw_2legsquat1.toml on the reference subject with JW's body
+// mass, which must complete and track the measured knee flexion within 3 deg. Skipped with a
+// message when the shared data folder is absent (set GENU_SHARED_DATA to point elsewhere).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,9 +27,13 @@ TEST(MeasuredMotion, SquatTracksTheMeasuredFlexionWithinThreeDegrees) {
     GTEST_SKIP() << "no measured trial at " << trial << " (set GENU_SHARED_DATA)";
   }
   Config c = Config::Defaults();
-  c.MergeFile(std::string(GENU_SOURCE_DIR) + "/examples/gc4_jw_2legsquat1.toml");
+  c.Set("subject.body_mass_kg=66.7");
+  c.Set("activity.type=\"measured\"");
   c.Set("activity.kinematics_csv=\"" + trial + "\"");
+  c.Set("activity.start_s=1.3");
   c.Set("activity.end_s=2.3");
+  c.Set("activity.controller.kd_n_s_per_deg=2.0");
+  c.Set("activity.controller.kacc_n_s2_per_deg=0.02");
   const Model model = BuildModel(c);
   const SimulationResult r = Simulate(model);
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.reason;

@@ -172,6 +172,33 @@ TEST(GrandChallengeJw, TheCommittedSubjectFileIsWhatTheImporterWrites) {
   }
 }
 
+// Every run file of JW under data/validation/ resolves (JW's subject and implant, the calibrated
+// parameters, the trial's measured activity) and builds its model: the tables exist, the columns
+// are there and the window lies inside the data.
+TEST(GrandChallengeJw, EveryValidationRunFileBuildsItsModel) {
+  const std::filesystem::path source(GENU_SOURCE_DIR);
+  if (!std::filesystem::exists(source / ".." / "shared" / "data" / "gc4-jw" / "trials")) {
+    GTEST_SKIP() << "../shared/data/gc4-jw is absent next to the repository";
+  }
+  const std::filesystem::path dir = source / "data" / "validation";
+  for (const char* trial : {"2legsquat1", "ngait_og3", "chairrise1", "stairupf1", "ngait_og5",
+                            "ngait_tm_fast1", "mtpgait3", "bouncy7"}) {
+    SCOPED_TRACE(trial);
+    const std::string run = (dir / ("jw_" + std::string(trial) + ".toml")).string();
+    Config c = Config::Defaults();
+    c.MergeFile(run);
+    EXPECT_EQ(c.String("subject.name"), "jw");
+    EXPECT_EQ(c.entries().at("subject.name").source, (dir / "jw_subject.toml").string());
+    EXPECT_EQ(c.String("implant.type"), "mesh");
+    EXPECT_EQ(c.String("activity.type"), "measured");
+    EXPECT_EQ(c.String("activity.name"), "jw_" + std::string(trial));
+    EXPECT_NE(c.String("activity.kinematics_csv").find("/trials/" + std::string(trial) + "/"),
+              std::string::npos);
+    const Model m = BuildModel(c);
+    EXPECT_NEAR(m.body_mass_kg, 66.7, 1e-12);
+  }
+}
+
 TEST(GrandChallenge, MissingDataIsNamed) {
   try {
     ImportGrandChallenge("/nonexistent/gc4-jw");
