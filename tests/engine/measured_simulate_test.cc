@@ -32,8 +32,6 @@ TEST(MeasuredMotion, SquatTracksTheMeasuredFlexionWithinThreeDegrees) {
   c.Set("activity.kinematics_csv=\"" + trial + "\"");
   c.Set("activity.start_s=1.3");
   c.Set("activity.end_s=2.3");
-  c.Set("activity.controller.kd_n_s_per_deg=2.0");
-  c.Set("activity.controller.kacc_n_s2_per_deg=0.02");
   const Model model = BuildModel(c);
   const SimulationResult r = Simulate(model);
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.reason;
