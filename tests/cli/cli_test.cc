@@ -181,6 +181,29 @@ TEST(Cli, AFileIncludesOthersBeforeItsOwnKeys) {
                  {missing + ": include = [\"genu_cli_test_no_such.toml\"]", "no such file"});
 }
 
+// Sweeps and calibrations read their base through the same merge, includes and all.
+TEST(CliBadInput, ASweepOrCalibrationBaseWithAMissingIncludeIsBadInput) {
+  const std::string base = WriteTemp("base_with_missing_include.toml",
+                                     "include = [\"genu_cli_test_no_such_base.toml\"]\n");
+  const std::string sweep = WriteTemp("sweep_on_include.toml",
+                                      "[sweep]\nname = \"t\"\nbase = "
+                                      "\"genu_cli_test_base_with_missing_include.toml\"\n"
+                                      "design = \"list\"\n"
+                                      "[sweep.factors.\"implant.placement.tibial_slope_deg\"]\n"
+                                      "values = [3.0]\n");
+  const std::string calib = WriteTemp(
+      "calib_on_include.toml",
+      "[calibrate]\nbase = \"genu_cli_test_base_with_missing_include.toml\"\n"
+      "max_evaluations = 1\n[calibrate.parameters.\"implant.placement.tibial_slope_deg\"]\n"
+      "lower = 0.0\nupper = 8.0\nstart = 3.0\n[calibrate.targets.tf]\nchannel = "
+      "\"tf_total_force_N\"\nactivity_pct = [0.0, 50.0]\nvalues = [1.0, 2.0]\n");
+  const std::string rule = base + ": include = [\"genu_cli_test_no_such_base.toml\"]";
+  ExpectBadInput("sweep " + sweep + " -o /tmp/genu_cli_test_sweep_on_include.h5",
+                 {rule, "no such file"});
+  ExpectBadInput("calibrate " + calib + " -o /tmp/genu_cli_test_calib_on_include_fit.h5",
+                 {rule, "no such file"});
+}
+
 TEST(CliBadInput, UnknownIntegratorListsTheValidOnes) {
   ExpectBadInput("check --set solver.integrator=euler " + WriteTemp("empty.toml", ""),
                  {"solver.integrator", "euler", "rosenbrock2, dormand_prince45"});
