@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "engine/forward.h"
@@ -33,6 +35,28 @@ VectorQ Residual(const Model& model, Workspace& ws, const VectorQ& z, double fle
   return r;
 }
 
+// The largest change of a coordinate in one step: 5 deg of rotation, 2 mm of translation (a
+// point of a 16 mm button moves 1.4 mm when it turns by 5 deg), about the range over which the
+// contact's linearisation holds. The quadriceps force is not bounded.
+double StepLimit(int i) {
+  if (i == 0) return std::numeric_limits<double>::infinity();
+  return IsRotation(i) ? 5.0 * std::numbers::pi / 180.0 : 2e-3;
+}
+
+// A candidate step shortened (its direction kept) so that no coordinate moves further than its
+// limit. Without the bound, one Newton step from the zero-height placement can turn the
+// patellar button by tens of degrees in spin, which the contact of a rotationally symmetric
+// button does not resist and the unloaded patellar ligament hardly does, and carry it across
+// the trochlea's hull, where its points no longer push back; the search then ends in a false
+// equilibrium with the button millimetres inside the groove.
+VectorQ Bounded(const VectorQ& step) {
+  double scale = 1.0;
+  for (int i = 0; i < kNq; ++i) {
+    if (std::abs(step[i]) * scale > StepLimit(i)) scale = StepLimit(i) / std::abs(step[i]);
+  }
+  return scale * step;
+}
+
 }  // namespace
 
 SettleResult Settle(const Model& model, Workspace& ws) {
@@ -58,10 +82,10 @@ SettleResult Settle(const Model& model, Workspace& ws) {
     bool improved = false;
     double lambda = 0.0;
     for (int k = 0; k < 24 && !improved; ++k) {
-      const VectorQ step =
+      const VectorQ step = Bounded(
           lambda == 0.0
               ? VectorQ(J.fullPivLu().solve(-r))
-              : VectorQ((JtJ + lambda * MatrixQ(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr));
+              : VectorQ((JtJ + lambda * MatrixQ(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
       // A short backtracking line search along each candidate direction.
       double alpha = 1.0;
       for (int b = 0; b < 4 && !improved; ++b, alpha *= 0.5) {

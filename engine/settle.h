@@ -6,7 +6,8 @@
 // < 0.5 N m on rotations (the tolerances are settings). The reference method of the spec
 // steps each coordinate against its residual's sign; genu solves all residuals at once with a
 // damped Newton iteration on a finite-difference Jacobian, which converges in a few
-// iterations from the zero-height placement.
+// iterations from the zero-height placement. Each step is shortened so that no coordinate
+// moves more than 5 deg or 2 mm (settle.cc says why).
 #pragma once
 
 #include <string>

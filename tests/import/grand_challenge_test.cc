@@ -11,6 +11,7 @@
 
 #include "engine/model_builder.h"
 #include "engine/settle.h"
+#include "engine/simulate.h"
 #include "engine/stl.h"
 #include "engine/workspace.h"
 
@@ -197,6 +198,44 @@ TEST(GrandChallengeJw, EveryValidationRunFileBuildsItsModel) {
     const Model m = BuildModel(c);
     EXPECT_NEAR(m.body_mass_kg, 66.7, 1e-12);
   }
+}
+
+// JW's gait window (data/validation/jw_ngait_og3.toml, 2.10 s: knee 15 deg, tibia leaning back
+// 17 deg, foot 19 deg toes-up) with JW's subject and implant. Its first instant settles to the
+// spec's residuals with the patellar button on the trochlea, and the first 10 ms run without
+// penetration. (Unbounded Newton steps turned the button by ~120 deg in spin, off the
+// trochlea's hull, and left it 8 mm inside the groove, so the penetration guard ended the run at
+// t = 0.)
+TEST(GrandChallengeJw, GaitWindowSettlesAndStartsWithoutPenetration) {
+  const std::filesystem::path source(GENU_SOURCE_DIR);
+  if (!std::filesystem::exists(source / ".." / "shared" / "data" / "gc4-jw" / "trials")) {
+    GTEST_SKIP() << "../shared/data/gc4-jw is absent next to the repository";
+  }
+  Config c = Config::Defaults();
+  c.MergeFile((source / "data" / "validation" / "jw_ngait_og3.toml").string());
+  c.Set("activity.end_s=2.11");
+  const Model m = BuildModel(c);
+  ASSERT_NEAR(m.q_initial[kKneeFlexion] * 180.0 / 3.14159265358979323846, 13.5, 0.5);
+
+  Workspace ws(m);
+  const SettleResult r = Settle(m, ws);
+  ASSERT_TRUE(r.converged) << r.message;
+  EXPECT_LT(r.max_force_residual_N, 5.0) << r.message;
+  EXPECT_LT(r.max_moment_residual_N_m, 0.5) << r.message;
+  // The button rests on the groove: in contact, shallow, not spun off (a symmetric dome's spin
+  // is free, so a settled spin of tens of degrees would mean a false equilibrium).
+  const ContactResult& pf = ws.contact[2];
+  EXPECT_GT(pf.points_in_contact, 100);
+  EXPECT_LT(pf.max_depth_m, 0.5 * kMm);
+  EXPECT_LT(std::abs(ws.q[kPfSpin]), 0.2);  // rad
+  EXPECT_GT(ws.quadriceps_force_N, 500.0);  // the loading response holds the flexing knee
+
+  const SimulationResult run = Simulate(m);
+  EXPECT_EQ(run.status, RunStatus::kCompleted) << run.reason;
+  const Channel* depth = run.Find("patellofemoral_max_depth_mm");
+  ASSERT_NE(depth, nullptr);
+  ASSERT_FALSE(depth->values.empty());
+  for (double d : depth->values) EXPECT_LT(d, 1.0);
 }
 
 TEST(GrandChallenge, MissingDataIsNamed) {
