@@ -62,6 +62,10 @@ std::optional<TargetSeries> FromRecord(const VariantRecord& r) {
 std::string CalibIdentity(const CalibSpec& spec, const Config& base) {
   std::ostringstream text;
   text << spec.text << "\n" << base.ToToml() << "\n";
+  // The other trials' configurations (a calibration over several trials).
+  for (const std::string& trial : spec.TrialBases()) {
+    if (trial != spec.base) text << trial << "\n" << spec.BaseConfig(trial).ToToml() << "\n";
+  }
   for (const CalibTarget& t : spec.targets) {
     text << t.name << " " << t.channel << " " << CalibNumberText(t.weight) << ":";
     for (size_t i = 0; i < t.values.size(); ++i) {

@@ -30,14 +30,22 @@ double InterpolateAt(const std::vector<double>& x, const std::vector<double>& y,
   return y[j] + w * (y[j + 1] - y[j]);
 }
 
-CalibObjective::CalibObjective(const CalibSpec& spec) : spec_(spec), base_(spec.BaseConfig()) {
-  const Model model = BuildModel(base_);
-  const std::vector<Channel> channels = DeclareChannels(model);
+CalibObjective::CalibObjective(const CalibSpec& spec)
+    : spec_(spec), trial_bases_(spec.TrialBases()) {
+  std::vector<std::vector<Channel>> channels;
+  for (const std::string& b : trial_bases_) {
+    trials_.push_back(spec_.BaseConfig(b));
+    channels.push_back(DeclareChannels(BuildModel(trials_.back())));
+  }
   std::vector<std::string> problems;
   for (const CalibTarget& t : spec_.targets) {
-    const auto it = std::find_if(channels.begin(), channels.end(),
+    const int trial = static_cast<int>(std::find(trial_bases_.begin(), trial_bases_.end(), t.base) -
+                                       trial_bases_.begin());
+    target_trial_.push_back(trial);
+    const std::vector<Channel>& declared = channels[trial];
+    const auto it = std::find_if(declared.begin(), declared.end(),
                                  [&](const Channel& c) { return c.name == t.channel; });
-    if (it == channels.end()) {
+    if (it == declared.end()) {
       problems.push_back(spec_.source + ": calibrate.targets." + t.name + ".channel = \"" +
                          t.channel +
                          "\": the model records no such channel (genu simulate writes them; "
@@ -76,24 +84,31 @@ TargetSeries CalibObjective::Simulate(const std::vector<double>& values) const {
   for (size_t t = 0; t < spec_.targets.size(); ++t) {
     out.simulated[t].assign(spec_.targets[t].values.size(), kNaN);
   }
-  SimulationResult result;
-  try {
-    const Model model = BuildModel(spec_.CandidateConfig(base_, values));
-    result = genu::Simulate(model);
-  } catch (const std::exception& e) {
-    out.status_code = kVariantRefused;
-    out.reason = e.what();
-    return out;
-  }
-  out.status_code = result.status == RunStatus::kCompleted ? kVariantCompleted : kVariantAbnormal;
-  out.reason = result.reason;
-  const Channel* pct = result.Find("activity_pct");
-  for (size_t t = 0; t < spec_.targets.size(); ++t) {
-    const Channel* ch = result.Find(spec_.targets[t].channel);
-    if (!pct || !ch) continue;
-    for (size_t i = 0; i < spec_.targets[t].activity_pct.size(); ++i) {
-      out.simulated[t][i] =
-          InterpolateAt(pct->values, ch->values, spec_.targets[t].activity_pct[i]);
+  out.status_code = kVariantCompleted;
+  for (size_t k = 0; k < trials_.size(); ++k) {
+    // With several trials a failure names the one that failed.
+    const std::string label = trials_.size() > 1 ? trial_bases_[k] + ": " : "";
+    SimulationResult result;
+    try {
+      result = genu::Simulate(BuildModel(spec_.CandidateConfig(trials_[k], values)));
+    } catch (const std::exception& e) {
+      out.status_code = kVariantRefused;
+      out.reason = label + e.what();
+      return out;
+    }
+    if (result.status != RunStatus::kCompleted && out.status_code == kVariantCompleted) {
+      out.status_code = kVariantAbnormal;
+      out.reason = label + result.reason;
+    }
+    const Channel* pct = result.Find("activity_pct");
+    for (size_t t = 0; t < spec_.targets.size(); ++t) {
+      if (target_trial_[t] != static_cast<int>(k)) continue;
+      const Channel* ch = result.Find(spec_.targets[t].channel);
+      if (!pct || !ch) continue;
+      for (size_t i = 0; i < spec_.targets[t].activity_pct.size(); ++i) {
+        out.simulated[t][i] =
+            InterpolateAt(pct->values, ch->values, spec_.targets[t].activity_pct[i]);
+      }
     }
   }
   return out;

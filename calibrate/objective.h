@@ -1,4 +1,5 @@
-// The calibration objective: one evaluation runs the candidate's simulation and returns, per
+// The calibration objective: one evaluation runs the candidate's simulation of every trial (the
+// targets' run configurations, one simulation each) and returns, per
 // target and measured point, weight * (simulated - measured), the simulated channel
 // interpolated onto the target's activity-% axis. The solvers see scaled parameters
 // x = value / scale. A candidate that is refused (bad parameter, model error) or ends
@@ -121,7 +122,9 @@ class CalibObjective {
   };
 
   CalibSpec spec_;
-  Config base_;
+  std::vector<std::string> trial_bases_;  // CalibSpec::TrialBases
+  std::vector<Config> trials_;            // their configurations
+  std::vector<int> target_trial_;         // per target, its index in trials_
   std::vector<std::string> target_units_;
   std::vector<double> failure_residual_;  // per target
   int num_residuals_ = 0;

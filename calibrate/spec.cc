@@ -1,5 +1,7 @@
 #include "calibrate/spec.h"
 
+#include <algorithm>
+
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -76,11 +78,14 @@ bool WholeIn(double v, double lo, double hi) { return v >= lo && v <= hi && v ==
 void ReadTarget(const std::string& name, const toml::table& t, const std::string& directory,
                 CalibSpec& spec, Problems& problems) {
   const std::string where = "calibrate.targets." + name;
-  CheckSpecKeys(t, where,
-                {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column"},
-                problems);
+  CheckSpecKeys(
+      t, where,
+      {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column", "base"},
+      problems);
   CalibTarget target;
   target.name = name;
+  const std::string trial = StringAt(t, "base", where, problems);
+  target.base = trial.empty() ? spec.base : ResolveSpecPath(trial, directory);
   target.channel = StringAt(t, "channel", where, problems);
   if (!t.get("channel")) problems.Add(where + ".channel", "a simulated channel name is required");
   target.weight = NumberAt(t, "weight", where, 1.0, problems);
@@ -321,10 +326,19 @@ CalibSpec LoadCalibSpec(const std::string& path) {
   return ParseCalibSpec(text.str(), path, std::filesystem::path(path).parent_path().string());
 }
 
-Config CalibSpec::BaseConfig() const {
+std::vector<std::string> CalibSpec::TrialBases() const {
+  std::vector<std::string> out;
+  for (const CalibTarget& t : targets) {
+    if (std::find(out.begin(), out.end(), t.base) == out.end()) out.push_back(t.base);
+  }
+  if (out.empty()) out.push_back(base);
+  return out;
+}
+
+Config CalibSpec::BaseConfig(const std::string& trial_base) const {
   Config config = Config::Defaults();
   config.CollectProblems();
-  if (!base.empty()) config.MergeFile(base);
+  if (!trial_base.empty()) config.MergeFile(trial_base);
   for (const std::string& s : sets) config.Set(s, source + " [calibrate.set]");
   for (const CalibParameter& p : parameters) {
     if (!config.Has(p.path)) {

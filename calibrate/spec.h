@@ -24,6 +24,9 @@ struct CalibTarget {
   double weight = 1.0;  // residual = weight * (simulated - measured), per point
   std::vector<double> activity_pct, values;  // the measured series, activity_pct increasing
   std::string origin;                        // "inline" or the CSV file it was read from
+  // The run configuration of the target's trial (resolved path; the spec's base unless the
+  // target names its own), so that one calibration fits several trials at once.
+  std::string base;
 };
 
 enum class CalibSolver { kCeres, kBobyqa, kCrs2, kIsres, kDirect };
@@ -42,9 +45,14 @@ struct CalibSpec {
   std::vector<CalibParameter> parameters;  // in path order
   std::vector<CalibTarget> targets;        // in name order
 
-  // The base configuration with the fixed overrides, every parameter checked to be an
-  // existing numeric key (throws ConfigError listing every problem).
-  Config BaseConfig() const;
+  // The run configurations of the trials: the targets' bases, distinct, in target order. One
+  // evaluation simulates each of them once.
+  std::vector<std::string> TrialBases() const;
+  // A trial's configuration (the spec's base by default) with the fixed overrides, every
+  // parameter checked to be an existing numeric key (throws ConfigError listing every
+  // problem).
+  Config BaseConfig() const { return BaseConfig(base); }
+  Config BaseConfig(const std::string& trial_base) const;
   // The base with the parameters set to `values` (in parameter units, not scaled).
   Config CandidateConfig(const Config& base, const std::vector<double>& values) const;
   // The start points (parameter units): the parameters' start, then starts - 1 points of a

@@ -4,3 +4,4 @@ genu_test(calibration_fit_tests SOURCES identifiability_test.cc LIBS genu_calibr
 genu_test(calibrate_cli_tests SOURCES calibrate_cli_test.cc LIBS genu_engine LABELS calibrate)
 genu_test(calibration_resume_tests SOURCES resume_test.cc LIBS genu_calibrate LABELS calibrate)
 genu_test(calibrate_kill_tests SOURCES kill_resume_test.cc LIBS genu_calibrate LABELS calibrate)
+genu_test(calibration_trials_tests SOURCES trials_test.cc LIBS genu_calibrate LABELS calibrate)
