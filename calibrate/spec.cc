@@ -78,10 +78,10 @@ bool WholeIn(double v, double lo, double hi) { return v >= lo && v <= hi && v ==
 void ReadTarget(const std::string& name, const toml::table& t, const std::string& directory,
                 CalibSpec& spec, Problems& problems) {
   const std::string where = "calibrate.targets." + name;
-  CheckSpecKeys(
-      t, where,
-      {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column", "base"},
-      problems);
+  CheckSpecKeys(t, where,
+                {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column",
+                 "base", "scale", "offset", "x_window"},
+                problems);
   CalibTarget target;
   target.name = name;
   const std::string trial = StringAt(t, "base", where, problems);
@@ -128,6 +128,35 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
                  "needs the measured series: activity_pct = [...] and values = [...], or "
                  "csv, x_column and y_column");
     return;
+  }
+  // Units and axis: measured = scale * value + offset (the channel's units); with x_window =
+  // [a, b] the points with a <= x <= b map to activity % = 100 (x - a) / (b - a), the others
+  // are dropped.
+  const double scale = NumberAt(t, "scale", where, 1.0, problems);
+  const double offset = NumberAt(t, "offset", where, 0.0, problems);
+  if (scale == 0.0) problems.Add(where + ".scale", "0: must not be 0 (channel units per value)");
+  for (double& v : target.values) v = scale * v + offset;
+  if (t.get("x_window")) {
+    const std::vector<double> window = NumbersAt(t, "x_window", where, problems);
+    if (window.size() != 2 || !(window[0] < window[1])) {
+      problems.Add(where + ".x_window",
+                   "must be [a, b] with a < b (the x values at activity 0 and 100 %)");
+    } else if (target.activity_pct.size() == target.values.size()) {
+      std::vector<double> x, y;
+      for (size_t i = 0; i < target.activity_pct.size(); ++i) {
+        const double v = target.activity_pct[i];
+        if (v < window[0] || v > window[1]) continue;
+        x.push_back(100.0 * (v - window[0]) / (window[1] - window[0]));
+        y.push_back(target.values[i]);
+      }
+      if (x.empty()) {
+        problems.Add(where + ".x_window", "[" + CalibNumberText(window[0]) + ", " +
+                                              CalibNumberText(window[1]) +
+                                              "]: holds none of the measured points");
+      }
+      target.activity_pct = x;
+      target.values = y;
+    }
   }
   if (target.activity_pct.empty() && target.values.empty()) {
     problems.Add(where, "the measured series is empty");

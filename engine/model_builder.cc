@@ -209,7 +209,8 @@ std::string ResolvePath(const Config& c, const std::string& key) {
   return (std::filesystem::path(source).parent_path() / path).lexically_normal().string();
 }
 
-// A trial column by the name a key maps it to, resampled at times t (trial clock) through the
+// A trial column by the name a key maps it to, times `key`_deg_per_unit when the activity has
+// that key (the kinematics table's angles), resampled at times t (trial clock) through the
 // filtered spline of the column; "" maps to nothing (zeros).
 std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
                                  const std::vector<double>& time, const std::string& key,
@@ -217,6 +218,13 @@ std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
   const std::string name = c.String(key);
   if (name.empty()) return std::vector<double>(t.size(), 0.0);
   std::vector<double> y = table.Column(name, key);
+  const std::string scale_key = key + "_deg_per_unit";
+  if (c.Has(scale_key)) {
+    const double scale = c.Number(scale_key, -1e6, 1e6);
+    if (scale == 0.0)
+      Reject(c, scale_key, "must not be 0 (a sign and a unit factor, e.g. -57.2958)");
+    for (double& v : y) v *= scale;
+  }
   if (cutoff_hz > 0.0) {
     // The filter assumes uniform sampling: every interval within 1 % of the mean one.
     const double dt = (time.back() - time.front()) / (time.size() - 1);
@@ -247,8 +255,13 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
   m.driver = ActivityDriver::kTime;
   TimedMotion& tm = m.timed;
   const TrialTable table = ReadTrialTable(ResolvePath(c, "activity.kinematics_csv"));
-  const std::vector<double>& time =
+  // The trial's clock in s: the time column times its unit (1 for seconds; a cycle's duration
+  // / 100 for a table over % of the cycle).
+  std::vector<double> time =
       table.TimeColumn(c.String("activity.columns.time"), "activity.columns.time");
+  const double time_scale = c.Number("activity.time_scale_s_per_unit", 0.0, 1e6);
+  if (!(time_scale > 0.0)) Reject(c, "activity.time_scale_s_per_unit", "must be > 0");
+  for (double& t : time) t *= time_scale;
   const double cutoff = c.Number("activity.filter_cutoff_hz", 0.0, 1e3);
   const double dt = (time.back() - time.front()) / (time.size() - 1);
   if (cutoff > 0.0 && cutoff >= 0.5 / dt) {

@@ -198,6 +198,72 @@ x_column = "pct"
   EXPECT_EQ(ok.StartPoints().size(), 1u);
 }
 
+// A target from an OpenSim storage file over % gait (the DM fluoroscopy's layout) in metres,
+// scaled to mm with an offset, and a window of the gait cycle mapped onto activity %.
+TEST(CalibrationSpec, StorageTargetWithScaleOffsetAndWindow) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("genu_calibration_sto_" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/gait.sto") << "version=3\nendheader\ntime\tknee_ant_r\n"
+                                      "0\t-0.0074\n20\t-0.0050\n40\t-0.0070\n60\t-0.0066\n";
+  const std::string head = R"(
+[calibrate]
+[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
+lower = 10.0
+upper = 400.0
+start = 180.0
+[calibrate.targets.ap]
+channel = "femur_ap_mm"
+csv = "gait.sto"
+x_column = "time"
+y_column = "knee_ant_r"
+scale = 1000.0
+)";
+  const CalibSpec plain = ParseCalibSpec(head, "ok.toml", dir);
+  ASSERT_EQ(plain.targets.size(), 1u);
+  EXPECT_EQ(plain.targets[0].activity_pct, (std::vector<double>{0, 20, 40, 60}));
+  EXPECT_NEAR(plain.targets[0].values[0], -7.4, 1e-12);
+  EXPECT_NEAR(plain.targets[0].values[3], -6.6, 1e-12);
+  const CalibSpec windowed =
+      ParseCalibSpec(head + "offset = 2.0\nx_window = [20.0, 60.0]\n", "ok.toml", dir);
+  const CalibTarget& t = windowed.targets[0];
+  EXPECT_EQ(t.activity_pct, (std::vector<double>{0, 50, 100}));
+  ASSERT_EQ(t.values.size(), 3u);
+  EXPECT_NEAR(t.values[0], -3.0, 1e-12);  // 1000 * -0.0050 + 2
+  EXPECT_NEAR(t.values[2], -4.6, 1e-12);
+  // Inline series are scaled too.
+  const CalibSpec in = ParseCalibSpec(
+      "[calibrate]\n[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]\n"
+      "lower = 10.0\nupper = 400.0\nstart = 180.0\n[calibrate.targets.rot]\n"
+      "channel = \"internal_rotation_deg\"\nactivity_pct = [0, 100]\nvalues = [0.1, -0.2]\n"
+      "scale = -10.0\n",
+      "in.toml", dir);
+  EXPECT_EQ(in.targets[0].values, (std::vector<double>{-1.0, 2.0}));
+  // Bad values name the key and the rule.
+  std::string e = ErrorOf(head + "scale = 0.0\n", dir);
+  EXPECT_NE(e.find("calibrate.targets.ap.scale: 0: must not be 0"), std::string::npos) << e;
+  e = ErrorOf(head + "x_window = [60.0, 20.0]\n", dir);
+  EXPECT_NE(e.find("calibrate.targets.ap.x_window: must be [a, b] with a < b"), std::string::npos)
+      << e;
+  e = ErrorOf(head + "x_window = [70.0, 90.0]\n", dir);
+  EXPECT_NE(e.find("calibrate.targets.ap.x_window: [70, 90]: holds none of the measured points"),
+            std::string::npos)
+      << e;
+  e = ErrorOf(head + "offset = \"2 mm\"\n", dir);
+  EXPECT_NE(e.find("calibrate.targets.ap.offset"), std::string::npos) << e;
+  // Without a window, % gait beyond 100 is outside the activity's axis.
+  std::ofstream(dir + "/long.sto") << "endheader\ntime\tknee_ant_r\n0\t0.001\n120\t0.002\n";
+  e = ErrorOf(
+      "[calibrate]\n[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]\n"
+      "lower = 10.0\nupper = 400.0\nstart = 180.0\n[calibrate.targets.ap]\n"
+      "channel = \"femur_ap_mm\"\ncsv = \"long.sto\"\nx_column = \"time\"\n"
+      "y_column = \"knee_ant_r\"\n",
+      dir);
+  EXPECT_NE(e.find("point 2 = 120: must increase strictly within [0, 100]"), std::string::npos)
+      << e;
+}
+
 TEST(CalibrationSpec, UnknownKeysAndChannelsAreConfigErrors) {
   CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
   spec.parameters[0].path = "subject.ligaments.mcl_anterior.stifness_n_per_mm";

@@ -324,5 +324,36 @@ TEST(MeasuredActivity, KneeOnlyGoniometerTrialLoads) {
   EXPECT_NEAR(m.timed.trunk_flexion_deg(1.0), -Knee(1.0), 0.01);
 }
 
+TEST(MeasuredActivity, StorageOverPercentOfCycleWithScaledColumns) {
+  // An OpenSim storage table over % of a 1.1 s cycle with the knee flexion in radians,
+  // negative when flexed (the DM fluoroscopy's layout): time scale 0.011 s per %, knee
+  // -57.29578 deg per unit.
+  std::ostringstream sto;
+  sto << "DataType=double\nversion=3\nendheader\ntime\tknee_rot_r\tknee_ant_r\n";
+  sto.precision(12);
+  for (int i = 0; i <= 100; ++i) sto << i << "\t" << -Knee(0.02 * i) * kPi / 180.0 << "\t0\n";
+  std::ofstream((TestDir() / "gait.sto").string()) << sto.str();
+  const Model m = BuildModel(MeasuredConfig(
+      "kinematics_csv = \"gait.sto\"\ntime_scale_s_per_unit = 0.011\nstart_s = 0.11\n"
+      "end_s = 0.55\nfilter_cutoff_hz = 0.0\n[activity.columns]\ntime = \"time\"\n"
+      "knee_flexion = \"knee_rot_r\"\nknee_flexion_deg_per_unit = -57.29578\nhip_flexion = \"\"\n"
+      "ankle_plantar_flexion = \"\"\n"));
+  EXPECT_DOUBLE_EQ(m.flexion.duration_s, 0.44);
+  EXPECT_NEAR(m.timed.trial_start_s, 0.11, 1e-15);
+  // Row 10 (% gait) is trial time 0.11 s, simulation time 0; row 30 is 0.22 s later.
+  const double per_deg = 57.29578 * kPi / 180.0;  // the rounded factor's own error
+  EXPECT_NEAR(DesiredFlexion(m, 0.0).flexion_deg, Knee(0.2) * per_deg, 1e-9);
+  EXPECT_NEAR(DesiredFlexion(m, 0.22).flexion_deg, Knee(0.6) * per_deg, 1e-9);
+  EXPECT_NEAR(m.timed.trunk_flexion_deg(0.33), -Knee(0.6) * per_deg, 1e-9);
+  // A zero factor or a non-positive time unit is refused with the key named.
+  std::string e =
+      BuildError(MeasuredConfig("[activity.columns]\nknee_flexion_deg_per_unit = 0.0\n"));
+  EXPECT_NE(e.find("activity.columns.knee_flexion_deg_per_unit = 0: must not be 0"),
+            std::string::npos)
+      << e;
+  e = BuildError(MeasuredConfig("time_scale_s_per_unit = 0.0\n"));
+  EXPECT_NE(e.find("activity.time_scale_s_per_unit = 0: must be > 0"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace genu

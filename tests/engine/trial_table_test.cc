@@ -102,5 +102,65 @@ TEST(TrialTable, NonMonotonicTimeNamesTheRow) {
   }
 }
 
+// An OpenSim storage file as the DM fluoroscopy is written: header lines, endheader, then a
+// tab-separated table whose first column is time.
+TEST(TrialTable, ReadsOpenSimStorageFiles) {
+  const std::string path =
+      WriteFile("gait.sto",
+                "DataType=double\nversion=3\nOpenSimVersion=4.3\nendheader\n"
+                "time\tknee_ant_r\tknee_rot_r\n0\t-0.0074\t-0.0943\n1\t-0.0071\t-0.0929\n"
+                "2  \t -0.0068   -0.0974\n");
+  const TrialTable t = ReadTrialTable(path);
+  EXPECT_EQ(t.rows(), 3);
+  ASSERT_EQ(t.names.size(), 3u);
+  EXPECT_EQ(t.names[1], "knee_ant_r");
+  EXPECT_EQ(t.Column("knee_ant_r", "test")[1], -0.0071);
+  EXPECT_EQ(t.Column("knee_rot_r", "test")[2], -0.0974);
+  EXPECT_EQ(t.TimeColumn("time", "test")[2], 2.0);
+}
+
+TEST(TrialTable, StorageIsRecognisedByExtensionOrByEndheader) {
+  const std::string sto = "nRows=2\nnColumns=2\nendheader\ntime k\n0 1\n1 2\n";
+  EXPECT_TRUE(IsStorageText(sto, "a.txt"));
+  EXPECT_TRUE(IsStorageText("time\tk\n0\t1\n", "a.STO"));
+  EXPECT_TRUE(IsStorageText("", "motion.mot"));
+  EXPECT_FALSE(IsStorageText("time_s,k\n0,1\nendheader\n", "a.csv"));
+  EXPECT_FALSE(IsStorageText("time_s,k\n0,1\n1,2\n", "a.csv"));
+  const TrialTable t = ParseTrialTable(sto, "a.txt");
+  EXPECT_EQ(t.Column("k", "test")[1], 2.0);
+}
+
+TEST(TrialTable, BadStorageFilesNameFileLineAndRule) {
+  auto error_of = [](const std::string& text) {
+    try {
+      ParseTrialTable(text, "gait.sto");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = error_of("version=1\ntime\tk\n0\t1\n1\t2\n");
+  EXPECT_NE(e.find("gait.sto: an OpenSim storage file (.sto, .mot) needs its header to end with "
+                   "a line \"endheader\""),
+            std::string::npos)
+      << e;
+  e = error_of("endheader\ntime\tk\n0\t1\n1\t2\t3\n");
+  EXPECT_NE(e.find("gait.sto:4: 3 cells, the header has 2"), std::string::npos) << e;
+  e = error_of("endheader\ntime\tk\n0\t1\n1\tx\n");
+  EXPECT_NE(e.find("gait.sto:4: column k = \"x\": not a finite number"), std::string::npos) << e;
+  e = error_of("endheader\n\n");
+  EXPECT_NE(e.find("gait.sto: no table after endheader"), std::string::npos) << e;
+  e = error_of("nRows=3\nendheader\ntime\tk\n0\t1\n1\t2\n");
+  EXPECT_NE(e.find("gait.sto: header nRows = 3, but the table has 2 data rows"), std::string::npos)
+      << e;
+  e = error_of("nColumns=3\nendheader\ntime\tk\n0\t1\n1\t2\n");
+  EXPECT_NE(e.find("gait.sto: header nColumns = 3, but the table has 2 columns"), std::string::npos)
+      << e;
+  e = error_of("nRows=many\nendheader\ntime\tk\n0\t1\n1\t2\n");
+  EXPECT_NE(e.find("gait.sto:1: header nRows = \"many\": must be a whole number >= 0"),
+            std::string::npos)
+      << e;
+}
+
 }  // namespace
 }  // namespace genu
