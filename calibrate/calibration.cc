@@ -289,8 +289,24 @@ std::string OverrideToml(const CalibSpec& spec, const CalibResult& result) {
     }
   }
   out << "# The calibrated parameters (standard error in the comment):\n";
+  const bool any_factor = std::any_of(spec.parameters.begin(), spec.parameters.end(),
+                                      [](const CalibParameter& p) { return !p.factor_of.empty(); });
+  const Config base = any_factor ? spec.BaseConfig() : Config();
   for (size_t j = 0; j < spec.parameters.size(); ++j) {
-    out << spec.parameters[j].path << " = " << CalibNumberText(result.values[j]);
+    const CalibParameter& p = spec.parameters[j];
+    if (!p.factor_of.empty()) {
+      // A factor: its value and error as a comment, then every key it scales.
+      out << "# " << p.path << " = " << CalibNumberText(result.values[j]);
+      if (j < result.standard_error.size()) out << " +- " << result.standard_error[j];
+      out << " (factor on the base values of";
+      for (const std::string& pattern : p.factor_of) out << " " << pattern;
+      out << ")\n";
+      for (const auto& [key, base_value] : FactorMembers(base, p)) {
+        out << key << " = " << CalibNumberText(base_value * result.values[j]) << "\n";
+      }
+      continue;
+    }
+    out << p.path << " = " << CalibNumberText(result.values[j]);
     if (j < result.standard_error.size()) out << "  # +- " << result.standard_error[j];
     out << "\n";
   }

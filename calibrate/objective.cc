@@ -109,6 +109,16 @@ TargetSeries CalibObjective::Simulate(const std::vector<double>& values) const {
         out.simulated[t][i] =
             InterpolateAt(pct->values, ch->values, spec_.targets[t].activity_pct[i]);
       }
+      // Deviations from the mean over the target's points, as the measured series' are; a
+      // series with a point the run did not reach stays as it is (its residuals are failures).
+      std::vector<double>& sim = out.simulated[t];
+      if (spec_.targets[t].remove_mean && !sim.empty()) {
+        double mean = 0.0;
+        for (double v : sim) mean += v / sim.size();
+        if (std::isfinite(mean)) {
+          for (double& v : sim) v -= mean;
+        }
+      }
     }
   }
   return out;

@@ -73,6 +73,20 @@ std::string StringAt(const toml::table& t, const char* key, const std::string& w
   return n->value_or(std::string());
 }
 
+// '*' matches any run of characters except '.'.
+bool KeyMatches(std::string_view pattern, std::string_view key) {
+  if (pattern.empty()) return key.empty();
+  if (pattern.front() == '*') {
+    for (size_t n = 0; n <= key.size(); ++n) {
+      if (KeyMatches(pattern.substr(1), key.substr(n))) return true;
+      if (n < key.size() && key[n] == '.') break;
+    }
+    return false;
+  }
+  return !key.empty() && key.front() == pattern.front() &&
+         KeyMatches(pattern.substr(1), key.substr(1));
+}
+
 bool WholeIn(double v, double lo, double hi) { return v >= lo && v <= hi && v == std::floor(v); }
 
 void ReadTarget(const std::string& name, const toml::table& t, const std::string& directory,
@@ -80,7 +94,7 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
   const std::string where = "calibrate.targets." + name;
   CheckSpecKeys(t, where,
                 {"channel", "weight", "activity_pct", "values", "csv", "x_column", "y_column",
-                 "base", "scale", "offset", "x_window"},
+                 "base", "scale", "offset", "x_window", "remove_mean"},
                 problems);
   CalibTarget target;
   target.name = name;
@@ -150,9 +164,10 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
         y.push_back(target.values[i]);
       }
       if (x.empty()) {
-        problems.Add(where + ".x_window", "[" + CalibNumberText(window[0]) + ", " +
-                                              CalibNumberText(window[1]) +
-                                              "]: holds none of the measured points");
+        std::ostringstream rule;
+        rule << "[" << CalibNumberText(window[0]) << ", " << CalibNumberText(window[1])
+             << "]: holds none of the measured points";
+        problems.Add(where + ".x_window", rule.str());
       }
       target.activity_pct = x;
       target.values = y;
@@ -160,6 +175,18 @@ void ReadTarget(const std::string& name, const toml::table& t, const std::string
   }
   if (target.activity_pct.empty() && target.values.empty()) {
     problems.Add(where, "the measured series is empty");
+  }
+  if (const toml::node* n = t.get("remove_mean")) {
+    if (!n->is_boolean()) {
+      problems.Add(where + ".remove_mean", NodeText(*n) + ": must be true or false");
+    } else {
+      target.remove_mean = n->value_or(false);
+    }
+  }
+  if (target.remove_mean && !target.values.empty()) {
+    double mean = 0.0;
+    for (double v : target.values) mean += v / target.values.size();
+    for (double& v : target.values) v -= mean;
   }
   for (size_t i = 0; i < target.activity_pct.size(); ++i) {
     const double p = target.activity_pct[i];
@@ -297,9 +324,26 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
                      "[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]");
         continue;
       }
-      CheckSpecKeys(*t, where, {"lower", "upper", "start", "scale"}, problems);
+      CheckSpecKeys(*t, where, {"lower", "upper", "start", "scale", "factor_of"}, problems);
       CalibParameter p;
       p.path = std::string(path.str());
+      if (const toml::node* f = t->get("factor_of")) {
+        const toml::array* a = f->as_array();
+        if (a) {
+          for (const toml::node& e : *a) {
+            if (!e.is_string()) {
+              a = nullptr;
+              break;
+            }
+            p.factor_of.push_back(e.value_or(std::string()));
+          }
+        }
+        if (!a || p.factor_of.empty()) {
+          problems.Add(where + ".factor_of",
+                       "must be a non-empty array of key patterns, e.g. "
+                       "[\"subject.ligaments.PCL*.stiffness_n_per_mm\"]");
+        }
+      }
       bool has_lower = false, has_upper = false, has_start = false, has_scale = false;
       p.lower = NumberAt(*t, "lower", where, 0.0, problems, &has_lower);
       p.upper = NumberAt(*t, "upper", where, 0.0, problems, &has_upper);
@@ -370,6 +414,17 @@ Config CalibSpec::BaseConfig(const std::string& trial_base) const {
   if (!trial_base.empty()) config.MergeFile(trial_base);
   for (const std::string& s : sets) config.Set(s, source + " [calibrate.set]");
   for (const CalibParameter& p : parameters) {
+    if (!p.factor_of.empty()) {
+      for (const std::string& pattern : p.factor_of) {
+        CalibParameter one = p;
+        one.factor_of = {pattern};
+        if (FactorMembers(config, one).empty()) {
+          config.Report(source + ": calibrate.parameters." + p.path + ".factor_of: \"" + pattern +
+                        "\": matches no numeric configuration key");
+        }
+      }
+      continue;
+    }
     if (!config.Has(p.path)) {
       config.Report(source + ": calibrate.parameters.\"" + p.path +
                     "\": no such configuration key (genu config lists them)");
@@ -387,9 +442,31 @@ Config CalibSpec::CandidateConfig(const Config& base_config,
                                   const std::vector<double>& values) const {
   Config config = base_config;
   for (size_t j = 0; j < parameters.size(); ++j) {
-    config.Set(parameters[j].path + "=" + CalibNumberText(values[j]), "calibration parameter");
+    if (parameters[j].factor_of.empty()) {
+      config.Set(parameters[j].path + "=" + CalibNumberText(values[j]), "calibration parameter");
+      continue;
+    }
+    for (const auto& [key, base_value] : FactorMembers(base_config, parameters[j])) {
+      config.Set(key + "=" + CalibNumberText(base_value * values[j]),
+                 "calibration parameter " + parameters[j].path);
+    }
   }
   return config;
+}
+
+std::vector<std::pair<std::string, double>> FactorMembers(const Config& config,
+                                                          const CalibParameter& p) {
+  std::vector<std::pair<std::string, double>> members;
+  for (const auto& [key, entry] : config.entries()) {
+    if (!std::holds_alternative<double>(entry.value)) continue;
+    for (const std::string& pattern : p.factor_of) {
+      if (KeyMatches(pattern, key)) {
+        members.emplace_back(key, std::get<double>(entry.value));
+        break;
+      }
+    }
+  }
+  return members;
 }
 
 std::vector<std::vector<double>> CalibSpec::StartPoints() const {

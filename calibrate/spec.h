@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/config.h"
@@ -13,10 +14,19 @@
 namespace genu {
 
 struct CalibParameter {
-  std::string path;  // a numeric configuration key
+  std::string path;  // a numeric configuration key, or the name of a factor (below)
   double lower = 0.0, upper = 0.0, start = 0.0;
   double scale = 1.0;  // the solvers see x = value / scale
+  // A factor parameter: patterns of numeric keys ('*' matches any characters but '.'), e.g.
+  // "subject.ligaments.PCL*.stiffness_n_per_mm"; the value multiplies each matching key's base
+  // value. Empty: path is the key itself.
+  std::vector<std::string> factor_of;
 };
+
+// The keys a factor parameter's patterns match in a configuration, with their values there
+// (in key order); an empty list when nothing matches or the parameter is not a factor.
+std::vector<std::pair<std::string, double>> FactorMembers(const Config& config,
+                                                          const CalibParameter& p);
 
 struct CalibTarget {
   std::string name;
@@ -27,6 +37,9 @@ struct CalibTarget {
   // The run configuration of the target's trial (resolved path; the spec's base unless the
   // target names its own), so that one calibration fits several trials at once.
   std::string base;
+  // Compare deviations from the mean over the target's points (measured and simulated each
+  // minus its own mean): for series whose frames differ by an unknown constant.
+  bool remove_mean = false;
 };
 
 enum class CalibSolver { kCeres, kBobyqa, kCrs2, kIsres, kDirect };

@@ -218,20 +218,30 @@ channel = "femur_ap_mm"
 csv = "gait.sto"
 x_column = "time"
 y_column = "knee_ant_r"
-scale = 1000.0
 )";
-  const CalibSpec plain = ParseCalibSpec(head, "ok.toml", dir);
+  const std::string mm = head + "scale = 1000.0\n";
+  const CalibSpec plain = ParseCalibSpec(mm, "ok.toml", dir);
   ASSERT_EQ(plain.targets.size(), 1u);
   EXPECT_EQ(plain.targets[0].activity_pct, (std::vector<double>{0, 20, 40, 60}));
   EXPECT_NEAR(plain.targets[0].values[0], -7.4, 1e-12);
   EXPECT_NEAR(plain.targets[0].values[3], -6.6, 1e-12);
   const CalibSpec windowed =
-      ParseCalibSpec(head + "offset = 2.0\nx_window = [20.0, 60.0]\n", "ok.toml", dir);
+      ParseCalibSpec(mm + "offset = 2.0\nx_window = [20.0, 60.0]\n", "ok.toml", dir);
   const CalibTarget& t = windowed.targets[0];
   EXPECT_EQ(t.activity_pct, (std::vector<double>{0, 50, 100}));
   ASSERT_EQ(t.values.size(), 3u);
   EXPECT_NEAR(t.values[0], -3.0, 1e-12);  // 1000 * -0.0050 + 2
   EXPECT_NEAR(t.values[2], -4.6, 1e-12);
+  // Deviations from the mean: -3.0, -5.0, -4.6 have the mean -4.2.
+  const CalibSpec centred = ParseCalibSpec(
+      mm + "offset = 2.0\nx_window = [20.0, 60.0]\nremove_mean = true\n", "ok.toml", dir);
+  EXPECT_TRUE(centred.targets[0].remove_mean);
+  EXPECT_NEAR(centred.targets[0].values[0], 1.2, 1e-12);
+  EXPECT_NEAR(centred.targets[0].values[1], -0.8, 1e-12);
+  EXPECT_NEAR(centred.targets[0].values[2], -0.4, 1e-12);
+  std::string e = ErrorOf(mm + "remove_mean = 1\n", dir);
+  EXPECT_NE(e.find("calibrate.targets.ap.remove_mean: 1: must be true or false"), std::string::npos)
+      << e;
   // Inline series are scaled too.
   const CalibSpec in = ParseCalibSpec(
       "[calibrate]\n[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]\n"
@@ -241,16 +251,16 @@ scale = 1000.0
       "in.toml", dir);
   EXPECT_EQ(in.targets[0].values, (std::vector<double>{-1.0, 2.0}));
   // Bad values name the key and the rule.
-  std::string e = ErrorOf(head + "scale = 0.0\n", dir);
+  e = ErrorOf(head + "scale = 0.0\n", dir);
   EXPECT_NE(e.find("calibrate.targets.ap.scale: 0: must not be 0"), std::string::npos) << e;
-  e = ErrorOf(head + "x_window = [60.0, 20.0]\n", dir);
+  e = ErrorOf(mm + "x_window = [60.0, 20.0]\n", dir);
   EXPECT_NE(e.find("calibrate.targets.ap.x_window: must be [a, b] with a < b"), std::string::npos)
       << e;
-  e = ErrorOf(head + "x_window = [70.0, 90.0]\n", dir);
+  e = ErrorOf(mm + "x_window = [70.0, 90.0]\n", dir);
   EXPECT_NE(e.find("calibrate.targets.ap.x_window: [70, 90]: holds none of the measured points"),
             std::string::npos)
       << e;
-  e = ErrorOf(head + "offset = \"2 mm\"\n", dir);
+  e = ErrorOf(mm + "offset = \"2 mm\"\n", dir);
   EXPECT_NE(e.find("calibrate.targets.ap.offset"), std::string::npos) << e;
   // Without a window, % gait beyond 100 is outside the activity's axis.
   std::ofstream(dir + "/long.sto") << "endheader\ntime\tknee_ant_r\n0\t0.001\n120\t0.002\n";
@@ -262,6 +272,71 @@ scale = 1000.0
       dir);
   EXPECT_NE(e.find("point 2 = 120: must increase strictly within [0, 100]"), std::string::npos)
       << e;
+}
+
+// A factor parameter scales every key its patterns match from the key's base value.
+TEST(CalibrationSpec, FactorParameterScalesEveryMatchingKey) {
+  const std::string text = R"(
+[calibrate]
+[calibrate.parameters.mcl_stiffness_factor]
+factor_of = ["subject.ligaments.mcl_*.stiffness_n_per_mm"]
+lower = 0.5
+upper = 2.0
+start = 1.0
+[calibrate.targets.tf]
+channel = "tf_total_force_N"
+activity_pct = [0, 100]
+values = [1.0, 2.0]
+)";
+  const CalibSpec spec = ParseCalibSpec(text, "calib.toml", "");
+  ASSERT_EQ(spec.parameters.size(), 1u);
+  EXPECT_EQ(spec.parameters[0].factor_of.size(), 1u);
+  const Config base = spec.BaseConfig();
+  const auto members = FactorMembers(base, spec.parameters[0]);
+  ASSERT_GE(members.size(), 2u);
+  bool anterior = false, posterior = false;
+  for (const auto& [key, value] : members) {
+    anterior = anterior || key == kMclAnterior;
+    posterior = posterior || key == kMclPosterior;
+    EXPECT_NE(key.find("stiffness_n_per_mm"), std::string::npos) << key;
+  }
+  EXPECT_TRUE(anterior && posterior);
+  const Config doubled = spec.CandidateConfig(base, {2.0});
+  EXPECT_DOUBLE_EQ(doubled.Number(kMclAnterior), 2.0 * base.Number(kMclAnterior));
+  EXPECT_DOUBLE_EQ(doubled.Number(kMclPosterior), 2.0 * base.Number(kMclPosterior));
+  // '*' stays within one name: the pattern does not reach other ligaments' keys.
+  EXPECT_DOUBLE_EQ(doubled.Number("subject.ligaments.lcl.stiffness_n_per_mm"),
+                   base.Number("subject.ligaments.lcl.stiffness_n_per_mm"));
+  // The override writes the scaled keys.
+  CalibResult r;
+  r.values = {1.5};
+  r.standard_error = {0.1};
+  const std::string toml = OverrideToml(spec, r);
+  EXPECT_NE(toml.find("# mcl_stiffness_factor = 1.5 +- 0.1"), std::string::npos) << toml;
+  EXPECT_NE(toml.find(std::string(kMclAnterior) + " = " +
+                      CalibNumberText(1.5 * base.Number(kMclAnterior))),
+            std::string::npos)
+      << toml;
+  // A pattern that matches nothing, and a malformed factor_of, are named.
+  std::string bad = text;
+  bad.replace(bad.find("mcl_*"), 5, "xcl_*");
+  try {
+    ParseCalibSpec(bad, "calib.toml", "").BaseConfig();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "calibrate.parameters.mcl_stiffness_factor.factor_of: "
+                  "\"subject.ligaments.xcl_*.stiffness_n_per_mm\": matches no numeric"),
+              std::string::npos)
+        << e.what();
+  }
+  bad = text;
+  bad.replace(bad.find("[\"subject"),
+              std::string("[\"subject.ligaments.mcl_*.stiffness_n_per_mm\"]").size(), "[]");
+  EXPECT_NE(ErrorOf(bad).find("calibrate.parameters.\"mcl_stiffness_factor\".factor_of: must be a "
+                              "non-empty array"),
+            std::string::npos)
+      << ErrorOf(bad);
 }
 
 TEST(CalibrationSpec, UnknownKeysAndChannelsAreConfigErrors) {
