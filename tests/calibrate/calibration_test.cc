@@ -339,6 +339,34 @@ values = [1.0, 2.0]
       << ErrorOf(bad);
 }
 
+// The committed DM specification reads the fluoroscopy as documented: 13 rows of 0-12 % gait,
+// AP in mm and the axial rotation's sign flipped, each centred (skips without the data).
+TEST(CalibrationSpec, DmFluoroscopySpecReadsTheStorageFile) {
+  const std::string spec_path =
+      std::string(GENU_SOURCE_DIR) + "/data/validation/dm_calibration.toml";
+  const std::filesystem::path sto =
+      std::filesystem::path(spec_path).parent_path() /
+      "../../../shared/data/gc6-dm/fluoroscopy/Fluoroscopic Gait Data.sto";
+  if (!std::filesystem::exists(sto)) GTEST_SKIP() << "no DM fluoroscopy at " << sto.string();
+  const CalibSpec spec = LoadCalibSpec(spec_path);
+  ASSERT_EQ(spec.targets.size(), 2u);
+  const CalibTarget& ap = spec.targets[1].name == "femur_ap" ? spec.targets[1] : spec.targets[0];
+  const CalibTarget& rot = spec.targets[1].name == "femur_ap" ? spec.targets[0] : spec.targets[1];
+  ASSERT_EQ(ap.values.size(), 13u);
+  ASSERT_EQ(rot.values.size(), 13u);
+  EXPECT_NEAR(ap.activity_pct[12], 100.0 * 12.0 / 12.1, 1e-12);
+  // Row 0 of the data: knee_ant_r = -0.0074 m, knee_add_r = 0.0037 rad; rows 0-12 average
+  // -5.97 mm and 0.0323 rad (docs/validation.md).
+  double ap_mean = 0.0, rot_mean = 0.0;
+  for (double v : ap.values) ap_mean += v / 13;
+  for (double v : rot.values) rot_mean += v / 13;
+  EXPECT_NEAR(ap_mean, 0.0, 1e-9);
+  EXPECT_NEAR(rot_mean, 0.0, 1e-9);
+  EXPECT_NEAR(ap.values[0], -7.4 + 5.97, 0.01);
+  EXPECT_NEAR(rot.values[0], -57.29578 * 0.0037 - (-1.85), 0.01);
+  EXPECT_EQ(spec.parameters.size(), 4u);
+}
+
 TEST(CalibrationSpec, UnknownKeysAndChannelsAreConfigErrors) {
   CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
   spec.parameters[0].path = "subject.ligaments.mcl_anterior.stifness_n_per_mm";
