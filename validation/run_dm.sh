@@ -5,7 +5,7 @@
 #   validation/run_dm.sh import     only import DM (out/dm_import/, which dm_gait.toml includes)
 #   validation/run_dm.sh compare    import, then the runs before and after the committed
 #                                   data/validation/dm_calibrated.toml, the table and the plot
-#   validation/run_dm.sh            import, calibrate (~10 min on one core; writes
+#   validation/run_dm.sh            import, calibrate (3-7 min on one core; writes
 #                                   data/validation/dm_calibrated.toml), then compare
 set -e
 MODE=${1:-all}
