@@ -28,4 +28,5 @@ for run in before after; do
 done
 python3 validation/compare_dm_kinematics.py "$STO" --cycle-s 1.1 --window-pct 0 12 \
   --run before "$OUT/before_report/channels_0.csv" \
-  --run after "$OUT/after_report/channels_0.csv" --plot docs/validation
+  --run after "$OUT/after_report/channels_0.csv" --plot "$OUT/plot"
+cp "$OUT/plot/dm_kinematics.png" "$OUT/plot/dm_kinematics.svg" docs/validation/
