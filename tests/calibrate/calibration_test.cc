@@ -77,6 +77,34 @@ TEST(CalibrationObjective, FailingCandidateGivesLargeFiniteResiduals) {
   EXPECT_EQ(fit.history.front().status_code, kVariantRefused);
 }
 
+// With remove_mean the simulated series is the plain one minus its mean over the target's
+// points, and the residuals compare it with the centred measurement.
+TEST(CalibrationObjective, RemoveMeanCentresTheSimulatedSeries) {
+  const CalibSpec plain = ParseCalibSpec(SpecText("bobyqa", 27.9, 21.1, 3), "calib.toml", "");
+  std::string text = SpecText("bobyqa", 27.9, 21.1, 3);
+  const std::string anchor = "weight = 2.0\n";
+  text.insert(text.find(anchor) + anchor.size(), "remove_mean = true\n");
+  text.replace(text.find("values = [0, 0, 0, 0, 0, 0]"), 27, "values = [1, 2, 3, 4, 5, 9]");
+  const CalibSpec centred = ParseCalibSpec(text, "calib.toml", "");
+  ASSERT_EQ(centred.targets[1].name, "mcl_posterior");
+  ASSERT_TRUE(centred.targets[1].remove_mean);
+  EXPECT_FALSE(centred.targets[0].remove_mean);
+  EXPECT_EQ(centred.targets[1].values, (std::vector<double>{-3, -2, -1, 0, 1, 5}));
+  const TargetSeries a = CalibObjective(plain).Simulate({27.9, 21.1});
+  const TargetSeries b = CalibObjective(centred).Simulate({27.9, 21.1});
+  ASSERT_EQ(a.status_code, kVariantCompleted);
+  ASSERT_EQ(b.status_code, kVariantCompleted);
+  EXPECT_EQ(a.simulated[0], b.simulated[0]);  // the other target is untouched
+  const std::vector<double>& p = a.simulated[1];
+  double mean = 0.0;
+  for (double v : p) mean += v / p.size();
+  EXPECT_GT(std::abs(mean), 1.0);  // the bundle is taut: a mean worth removing
+  ASSERT_EQ(b.simulated[1].size(), p.size());
+  for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(b.simulated[1][i], p[i] - mean, 1e-9) << i;
+  const std::vector<double> r = CalibObjective(centred).Residuals(b);
+  EXPECT_NEAR(r[11 + 5], 2.0 * ((p[5] - mean) - 5.0), 1e-9);
+}
+
 TEST(CalibrationObjective, BatchesAreTheSameOnOneOrTwoThreads) {
   const CalibSpec spec = ParseCalibSpec(SpecText("ceres", 27.9, 21.1, 10), "calib.toml", "");
   const std::vector<std::vector<double>> xs = {{1.01, 1.0}, {0.99, 1.0}, {1.0, 1.01}, {1.0, 0.99}};
