@@ -222,10 +222,20 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
   for (size_t s = 0; s < fits.size(); ++s) {
     const FitResult& fit = fits[s].fit;
     result.messages.push_back(fit.message);
-    result.start_cost.push_back(fit.cost);
-    if (fit.cost < best_cost || best_x.empty()) {
-      best_cost = fit.cost;
-      best_x = fit.x;
+    // A start's result is the best completed point it evaluated: the solver's own return
+    // (Ceres: the last accepted step) unless a trial step or a Jacobian perturbation did better.
+    double start_cost = fit.cost;
+    std::vector<double> start_x = fit.x;
+    for (const Evaluation& e : fits[s].history) {
+      if (e.status_code == kVariantCompleted && e.cost < start_cost) {
+        start_cost = e.cost;
+        start_x = objective.ToScaled(e.values);
+      }
+    }
+    result.start_cost.push_back(start_cost);
+    if (start_cost < best_cost || best_x.empty()) {
+      best_cost = start_cost;
+      best_x = start_x;
       result.best_start = static_cast<int>(s);
     }
     result.history.insert(result.history.end(), fits[s].history.begin(), fits[s].history.end());
