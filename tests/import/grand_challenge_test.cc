@@ -211,8 +211,12 @@ TEST(GrandChallengeJw, GaitWindowSettlesAndStartsWithoutPenetration) {
   if (!std::filesystem::exists(source / ".." / "shared" / "data" / "gc4-jw" / "trials")) {
     GTEST_SKIP() << "../shared/data/gc4-jw is absent next to the repository";
   }
+  // The subject as imported: the run file includes jw_calibrated.toml after the subject, and a
+  // calibration's values must not decide whether this regression test of the settling search
+  // passes (with the committed calibration the settling stops at ~60 N, docs/validation.md).
   Config c = Config::Defaults();
   c.MergeFile((source / "data" / "validation" / "jw_ngait_og3.toml").string());
+  c.MergeFile((source / "data" / "validation" / "jw_subject.toml").string());
   c.Set("activity.end_s=2.11");
   const Model m = BuildModel(c);
   ASSERT_NEAR(m.q_initial[kKneeFlexion] * 180.0 / 3.14159265358979323846, 13.5, 0.5);
