@@ -339,20 +339,22 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   }
   out.subject_toml = s.str();
 
-  std::ostringstream run;
-  run << "# Run file for JW (genu import-grand-challenge): subject (subject.toml) and implant "
-         "(implant.toml)\n# in one configuration over the default activity and solver settings.\n"
-         "#   genu simulate run.toml -o jw.h5\n";
-  if (!options.command.empty()) run << "# Regenerate: " << options.command << "\n";
-  run << "\n" << out.subject_toml << "\n" << out.implant_toml;
-  out.run_toml = run.str();
-  std::ostringstream both;
-  both << "# Subject JW and its implant in one configuration (genu import-grand-challenge): "
-          "layer it first,\n# or include it from a run file: include = [\"jw_subject.toml\"] "
-          "(docs/jw_subject.md).\n";
-  if (!options.command.empty()) both << "# Regenerate: " << options.command << "\n";
-  both << "\n" << out.subject_toml << "\n" << out.implant_toml;
-  out.subject_implant_toml = both.str();
+  // Subject and implant in one file under a header (and the command that regenerates it).
+  auto subject_and_implant = [&](const std::string& header) {
+    std::ostringstream f;
+    f << header;
+    if (!options.command.empty()) f << "# Regenerate: " << options.command << "\n";
+    f << "\n" << out.subject_toml << "\n" << out.implant_toml;
+    return f.str();
+  };
+  out.run_toml = subject_and_implant(
+      "# Run file for JW (genu import-grand-challenge): subject (subject.toml) and implant "
+      "(implant.toml)\n# in one configuration over the default activity and solver settings.\n"
+      "#   genu simulate run.toml -o jw.h5\n");
+  out.subject_implant_toml = subject_and_implant(
+      "# Subject JW and its implant in one configuration (genu import-grand-challenge): "
+      "layer it first,\n# or include it from a run file: include = [\"jw_subject.toml\"] "
+      "(docs/jw_subject.md).\n");
 
   std::ostringstream r;
   r << "genu import-grand-challenge report for " << dir << "\n";

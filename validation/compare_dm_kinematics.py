@@ -18,11 +18,12 @@ also the absolute offsets (means) that the comparison removes and the flexion tr
 """
 import argparse
 import bisect
-import csv
 import math
 import os
 import subprocess
 import sys
+
+from compare_knee_forces import read_columns  # the report CSV reader (same folder)
 
 RAD_TO_DEG = 57.29578
 
@@ -37,14 +38,6 @@ def read_sto(path):
     names = lines[end + 1].split()
     rows = [[float(c) for c in l.split()] for l in lines[end + 2:] if l.strip()]
     return {n: [r[j] for r in rows] for j, n in enumerate(names)}
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"{path}: no data rows")
-    return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
 def interpolate(t, y, at):
@@ -65,7 +58,7 @@ def main():
     p.add_argument("sto")
     p.add_argument("--cycle-s", type=float, required=True, help="gait cycle duration, s")
     p.add_argument("--window-pct", type=float, nargs=2, required=True,
-                   help="first and last % gait of the comparison")
+                   help="first and last %% gait of the comparison")
     p.add_argument("--run", nargs=2, action="append", metavar=("NAME", "CHANNELS_CSV"),
                    required=True)
     p.add_argument("--plot", help="folder for dm_kinematics.{png,svg} and its data")
@@ -82,7 +75,7 @@ def main():
     units = {"femur_ap_mm": "mm", "internal_rotation_deg": "deg", "flexion_deg": "deg"}
     runs = {}
     for name, path in a.run:
-        ch = read_csv(path)
+        ch = read_columns(path)
         t = ch["trial_time_s"]
         runs[name] = {k: [interpolate(t, ch[k], g * a.cycle_s / 100.0) for g in gait]
                       for k in measured}
