@@ -4,7 +4,7 @@
 // The peak forces of the bend to 120 deg still exceed MODEL.md §11's ranges by 10-25 % (5.6 BW
 // quadriceps, 5.6 BW patellofemoral, 4.5 BW tibiofemoral, with the hip and ankle doing their
 // own work, docs/posture_moments.md): the extensor mechanism's effective arm in deep flexion
-// (docs/deep_knee_bend.md §5). That check stays DISABLED_; every other check runs on the
+// (docs/deep_knee_bend.md §5, §6). That check stays DISABLED_; every other check runs on the
 // default bend.
 #include "engine/simulate.h"
 
@@ -139,30 +139,23 @@ void ExpectConverged(const SimulationResult& a, const SimulationResult& b, doubl
   }
 }
 
-// Convergence is checked on the bend's first 60 deg: on the full bend the peaks are set by the
-// stopping transient at 120 deg and move by 1-2 % when the tolerance or step is halved
+// Convergence is checked on the whole default bend to 120 deg, its stop included: halving the
+// tolerance or the step moves the peaks by < 0.2 % and the condylar AP by < 0.05 mm
 // (docs/deep_knee_bend.md §5).
-const std::vector<std::string> kTo60 = {"activity.end_flexion_deg=60", "activity.duration_s=2.5"};
-std::vector<std::string> To60(std::vector<std::string> more = {}) {
-  more.insert(more.begin(), kTo60.begin(), kTo60.end());
-  return more;
-}
-
 TEST(DeepKneeBend, HalvingTheToleranceChangesPeaksBelowOnePercent) {
-  ExpectConverged(Dkb(kTo60),
-                  Dkb(To60({"solver.relative_tolerance=5e-5", "solver.absolute_tolerance=5e-7"})),
+  ExpectConverged(Dkb(), Dkb({"solver.relative_tolerance=5e-5", "solver.absolute_tolerance=5e-7"}),
                   0.01, 0.1);
 }
 
 TEST(DeepKneeBend, HalvingTheMaximumStepChangesPeaksBelowOnePercent) {
-  ExpectConverged(Dkb(kTo60), Dkb(To60({"solver.max_step_s=0.0005"})), 0.01, 0.1);
+  ExpectConverged(Dkb(), Dkb({"solver.max_step_s=0.0005"}), 0.01, 0.1);
 }
 
 TEST(DeepKneeBend, DoublingCloudDensityChangesPeakTibiofemoralForceBelowTwoPercent) {
   // Spacing / sqrt(2) doubles the number of points per unit area.
-  const SimulationResult& a = Dkb(kTo60);
-  const SimulationResult& b = Dkb(To60({"implant.femur.point_spacing_mm=0.5303300858899106",
-                                        "implant.patella.point_spacing_mm=0.35355339059327373"}));
+  const SimulationResult& a = Dkb();
+  const SimulationResult& b = Dkb({"implant.femur.point_spacing_mm=0.5303300858899106",
+                                   "implant.patella.point_spacing_mm=0.35355339059327373"});
   ASSERT_EQ(b.status, RunStatus::kCompleted) << b.reason;
   const double x = a.OutcomeValue("peak_tibiofemoral_force_n");
   const double y = b.OutcomeValue("peak_tibiofemoral_force_n");
