@@ -232,8 +232,14 @@ struct Model {
   // zero patella height placement), refined by settling.
   Eigen::Matrix<double, kNq, 1> q_initial = Eigen::Matrix<double, kNq, 1>::Zero();
   double initial_quadriceps_force_N = 0.0;
+  // The same placement with the patella carried along the groove to the length its ligament
+  // has at full extension (engine/model_builder.cc): settling's second start (engine/settle.h).
+  // Equal to q_initial at full extension.
+  Eigen::Matrix<double, kNq, 1> q_initial_on_groove = Eigen::Matrix<double, kNq, 1>::Zero();
+  // The same placement at full extension: the "placed" reference pose of the ligaments.
+  Eigen::Matrix<double, kNq, 1> q_extension = Eigen::Matrix<double, kNq, 1>::Zero();
   // The pose at which each ligament's reference-pose strain set its slack length
-  // (subject.reference_pose: the placed initial pose or a given one).
+  // (subject.reference_pose: the placement at full extension, or a given pose).
   Eigen::Matrix<double, kNq, 1> q_reference = Eigen::Matrix<double, kNq, 1>::Zero();
 
   SolverSettings solver;

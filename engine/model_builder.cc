@@ -489,13 +489,59 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
   insert.inertia_Bcm_B = Eigen::Matrix3d::Identity() * insert.mass_kg * r * r;
 }
 
-// Zero femur height: at the initial flexion, with no axial rotation, choose adduction and
-// the superior translation so that both condyles just touch their plateaus; then the patella
-// translates along its X until the dome just touches the trochlea.
-void PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, Model& m) {
-  VectorQ& q = m.q_initial;
-  q.setZero();
-  q[kKneeFlexion] = m.flexion.start_deg * kDeg;
+// Mean length (m) of the bundles between the patella and the tibia, the patellar ligament, at
+// q; 0 when the subject has none.
+double PatellarLigamentLength(const Model& m, const VectorQ& q) {
+  std::array<Mat3<double>, kNumBodies> R;
+  std::array<Vec3<double>, kNumBodies> p;
+  BodyPoses<double>(m, q.data(), 0.0, R, p);
+  auto point = [&](const Attachment& a) {
+    return Eigen::Vector3d(p[a.body].x, p[a.body].y, p[a.body].z) + ToEigen(R[a.body]) * a.p_B;
+  };
+  double sum = 0.0;
+  int n = 0;
+  for (const LigamentBundle& b : m.ligaments) {
+    const bool patellar = (b.origin.body == kPatella && b.insertion.body == kTibia) ||
+                          (b.origin.body == kTibia && b.insertion.body == kPatella);
+    if (!patellar) continue;
+    sum += (point(b.insertion) - point(b.origin)).norm();
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+// Zero patella height: the patella translates along its own X (towards the femur is -X)
+// until the dome just touches the trochlea.
+void TouchTrochlea(const Model& m, VectorQ& q) {
+  const ContactPair& pf = m.contacts[2];
+  const Eigen::Vector3d x_F =
+      Eigen::AngleAxisd(q[kPfFlexion], Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitX();
+  for (int it = 0; it < 30; ++it) {
+    const double d = DeepestPoint(m, pf, q);
+    if (std::abs(d) < 1e-7) break;
+    VectorQ qp = q;
+    qp.segment<3>(kPfTx) += 1e-6 * x_F;
+    const double slope = (DeepestPoint(m, pf, qp) - d) / 1e-6;
+    if (slope == 0.0) break;
+    q.segment<3>(kPfTx) -= (d / slope) * x_F;
+  }
+}
+
+// Zero femur height: at the given flexion (rad), with no axial rotation, choose adduction and
+// the superior translation so that both condyles just touch their plateaus. Then zero patella
+// height. Without `extension` the patella starts at the implant's reference pose on the
+// femur, its pose at full extension. With it (settling's second start at a flexed knee) it is
+// first carried along the trochlea: turned about the trochlear axis (femoral Z through the
+// trochlea's chart origin), as it rides the groove in a bend, by the angle that keeps the
+// patellar ligament at its length in the extension placement `extension` (the ligament's
+// length changes little from 30 to 110 deg in a weight-bearing lunge in vivo, PubMed Central
+// PMC1945121), at most the knee's flexion. The patella turns with its orbit, so it starts
+// over-flexed (by ~30 deg at 90 deg) and settling turns it back. Deep in flexion the extension
+// pose leaves the patella tens of millimetres from the groove it should sit in.
+VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, const Model& m,
+                        double flexion, const VectorQ* extension) {
+  VectorQ q = VectorQ::Zero();
+  q[kKneeFlexion] = flexion;
   const PcrReferencePoses poses = PcrImplantReferencePoses(geometry);
   const Eigen::Vector3d p_IF = poses.p_IoFo_I;
   const Eigen::Vector3d p_TF = m.p_ToIo_T + m.R_TI * p_IF;
@@ -508,7 +554,6 @@ void PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, Model&
 
   const ContactPair& lat = m.contacts[0];
   const ContactPair& med = m.contacts[1];
-  const ContactPair& pf = m.contacts[2];
   // Newton on (lateral depth, medial depth) = 0 over (adduction, ty), finite differences.
   for (int it = 0; it < 30; ++it) {
     const double dl = DeepestPoint(m, lat, q), dm = DeepestPoint(m, med, q);
@@ -526,20 +571,36 @@ void PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, Model&
     q[kKneeAdduction] += step[0];
     q[kKneeTy] += step[1];
   }
-  // The patella: along its own X (towards the femur is -X) until it touches.
-  for (int it = 0; it < 30; ++it) {
-    const double d = DeepestPoint(m, pf, q);
-    if (std::abs(d) < 1e-7) break;
-    VectorQ qp = q;
-    qp[kPfTx] += 1e-6;
-    const double slope = (DeepestPoint(m, pf, qp) - d) / 1e-6;
-    if (slope == 0.0) break;
-    q[kPfTx] -= d / slope;
+  const double target = extension ? PatellarLigamentLength(m, *extension) : 0.0;
+  if (!extension || target == 0.0 || flexion == 0.0) {
+    TouchTrochlea(m, q);
+    return q;
   }
+  // The patella on the groove at patellar flexion phi (rad, negative as the knee flexes).
+  const Eigen::Vector3d axis = geometry.trochlea.p_BoSo_B;
+  const Eigen::Vector3d p0 = extension->segment<3>(kPfTx);
+  auto on_groove = [&](double phi) {
+    VectorQ g = q;
+    g.segment<3>(kPfTx) = axis + Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()) * (p0 - axis);
+    g[kPfFlexion] = phi;
+    TouchTrochlea(m, g);
+    return g;
+  };
+  // Bisection on the ligament's length over phi in [-|flexion|, 0]: the length falls as the
+  // patella turns down the groove. Where the length is out of that range, the nearer end.
+  double lo = -std::abs(flexion), hi = 0.0;
+  if (PatellarLigamentLength(m, on_groove(lo)) > target) return on_groove(lo);
+  if (PatellarLigamentLength(m, on_groove(hi)) < target) return on_groove(hi);
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (PatellarLigamentLength(m, on_groove(mid)) > target ? hi : lo) = mid;
+  }
+  return on_groove(0.5 * (lo + hi));
 }
 
-// The pose at which the reference-pose strains hold (subject.reference_pose): the placed
-// initial pose (placed = true), or coordinates given in the configuration.
+// The pose at which the reference-pose strains hold (subject.reference_pose): the placement at
+// full extension (placed = true), whatever the activity's initial flexion, so that a subject's
+// slack lengths do not depend on the activity; or coordinates given in the configuration.
 struct ReferencePoseSpec {
   bool placed = true;
   VectorQ q = VectorQ::Zero();
@@ -621,8 +682,11 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     c.ThrowIfProblems();
     PcrImplantGeometry geometry;
     BuildImplant(c, m, geometry, shared);
-    PlaceComponents(c, geometry, m);
-    m.q_reference = reference_pose.placed ? m.q_initial : reference_pose.q;
+    m.q_extension = PlaceComponents(c, geometry, m, 0.0, nullptr);
+    m.q_initial = PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, nullptr);
+    m.q_initial_on_groove =
+        PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, &m.q_extension);
+    m.q_reference = reference_pose.placed ? m.q_extension : reference_pose.q;
     SetSlackLengths(m);
     SetActivityReferences(m);
   } catch (const ConfigError& e) {

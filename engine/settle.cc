@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <vector>
 
 #include "engine/forward.h"
 
@@ -57,16 +58,21 @@ VectorQ Bounded(const VectorQ& step) {
   return scale * step;
 }
 
-}  // namespace
+bool Converged(const VectorQ& r) { return r.cwiseAbs().maxCoeff() < 1.0; }
 
-SettleResult Settle(const Model& model, Workspace& ws) {
-  SettleResult result;
-  const double flexion = ws.q[kKneeFlexion];
-  VectorQ z = ws.q;
-  z[0] = ws.quadriceps_force_N;
-  VectorQ r = Residual(model, ws, z, flexion);
-  auto converged = [](const VectorQ& r) { return r.cwiseAbs().maxCoeff() < 1.0; };
-  for (result.iterations = 0; result.iterations < 100 && !converged(r); ++result.iterations) {
+// Damped Newton at a held flexion (rad) from z (z[0] = F_Q), for at most max_iterations
+// iterations; z and r (its scaled residual) end at the best state found. With
+// hold_quadriceps, F_Q stays at z[0] and the flexion residual is left out (the eleven
+// positions are solved for that F_Q). Returns the iterations taken.
+int Solve(const Model& model, Workspace& ws, double flexion, bool hold_quadriceps,
+          int max_iterations, VectorQ& z, VectorQ& r) {
+  auto effective = [&](VectorQ v) {
+    if (hold_quadriceps) v[0] = 0.0;
+    return v;
+  };
+  r = Residual(model, ws, z, flexion);
+  int iterations = 0;
+  for (; iterations < max_iterations && !Converged(effective(r)); ++iterations) {
     MatrixQ J;
     for (int j = 0; j < kNq; ++j) {
       VectorQ zp = z;
@@ -74,17 +80,23 @@ SettleResult Settle(const Model& model, Workspace& ws) {
       zp[j] += h;
       J.col(j) = (Residual(model, ws, zp, flexion) - r) / h;
     }
+    const VectorQ re = effective(r);
+    if (hold_quadriceps) {
+      J.row(0).setZero();
+      J.col(0).setZero();
+      J(0, 0) = 1.0;
+    }
     // Newton step first, then Levenberg-Marquardt steps of growing damping when the residual
     // does not fall (contact makes the residual only piecewise smooth).
     const MatrixQ JtJ = J.transpose() * J;
-    const VectorQ Jtr = J.transpose() * r;
+    const VectorQ Jtr = J.transpose() * re;
     VectorQ z_try, r_try;
     bool improved = false;
     double lambda = 0.0;
     for (int k = 0; k < 24 && !improved; ++k) {
       const VectorQ step = Bounded(
           lambda == 0.0
-              ? VectorQ(J.fullPivLu().solve(-r))
+              ? VectorQ(J.fullPivLu().solve(-re))
               : VectorQ((JtJ + lambda * MatrixQ(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
       // A short backtracking line search along each candidate direction.
       double alpha = 1.0;
@@ -92,7 +104,7 @@ SettleResult Settle(const Model& model, Workspace& ws) {
         z_try = z + alpha * step;
         z_try[0] = std::max(0.0, z_try[0]);
         r_try = Residual(model, ws, z_try, flexion);
-        improved = r_try.allFinite() && r_try.norm() < r.norm();
+        improved = r_try.allFinite() && effective(r_try).norm() < re.norm();
       }
       lambda = lambda == 0.0 ? 1e-3 : lambda * 10.0;
     }
@@ -100,8 +112,66 @@ SettleResult Settle(const Model& model, Workspace& ws) {
     z = z_try;
     r = r_try;
   }
+  return iterations;
+}
+
+// The quadriceps force and the positions solved in turn: the positions for a held F_Q, then
+// a secant step of F_Q on the flexion residual, until both vanish. Slower than the joint
+// solve, but each position solve is a well-posed equilibrium of the loaded components, which
+// the joint solve is not far from equilibrium with an unloaded quadriceps.
+int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, VectorQ& r) {
+  int iterations = Solve(model, ws, flexion, true, 50, z, r);
+  // First F_Q step from an assumed 30 mm effective extensor arm (docs/deep_knee_bend.md §6).
+  double f_prev = z[0], r_prev = r[0];
+  z[0] = std::max(0.0, z[0] + r[0] * model.solver.settle_moment_tolerance_N_m / 0.03);
+  for (int k = 0; k < 30; ++k) {
+    iterations += Solve(model, ws, flexion, true, 50, z, r);
+    if (Converged(r)) break;
+    const double slope = (r[0] - r_prev) / (z[0] - f_prev);
+    f_prev = z[0];
+    r_prev = r[0];
+    if (!std::isfinite(slope) || slope >= 0.0) break;  // F_Q no longer extends the knee
+    z[0] = std::max(0.0, z[0] - r[0] / slope);
+  }
+  return iterations;
+}
+
+}  // namespace
+
+SettleResult Settle(const Model& model, Workspace& ws) {
+  SettleResult result;
+  const double flexion = ws.q[kKneeFlexion];
+  // Starts: the state given (the zero-height placement), then, at a flexed start, the
+  // placement with the patella carried along the groove (engine/model.h).
+  std::vector<VectorQ> starts = {ws.q};
+  if (model.q_initial_on_groove != model.q_initial) starts.push_back(model.q_initial_on_groove);
+  VectorQ z, r;
+  bool first = true;
+  for (size_t s = 0; s < starts.size() && (first || !Converged(r)); ++s) {
+    VectorQ zs = starts[s], rs;
+    zs[0] = ws.quadriceps_force_N;
+    const VectorQ z_start = zs;
+    result.iterations += Solve(model, ws, flexion, false, 100, zs, rs);
+    bool in_turn = false;
+    if (!Converged(rs)) {
+      VectorQ zt = z_start, rt;
+      result.iterations += SolveInTurn(model, ws, flexion, zt, rt);
+      if (rt.norm() < rs.norm()) {
+        zs = zt;
+        rs = rt;
+        in_turn = true;
+      }
+    }
+    if (first || rs.norm() < r.norm()) {
+      z = zs;
+      r = rs;
+      result.in_turn = in_turn;
+      result.on_groove = s > 0;
+    }
+    first = false;
+  }
   r = Residual(model, ws, z, flexion);  // leave ws at the final state
-  result.converged = converged(r);
+  result.converged = Converged(r);
   for (int i = 0; i < kNq; ++i) {
     if (IsRotation(i)) {
       result.max_moment_residual_N_m =
@@ -114,8 +184,11 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   }
   std::ostringstream msg;
   msg << (result.converged ? "settled" : "not settled") << " after " << result.iterations
-      << " Newton iterations: residuals " << result.max_force_residual_N << " N, "
-      << result.max_moment_residual_N_m << " N m; quadriceps " << ws.quadriceps_force_N << " N";
+      << " Newton iterations";
+  if (result.on_groove) msg << " (from the patella carried along the groove)";
+  if (result.in_turn) msg << " (quadriceps force and positions in turn)";
+  msg << ": residuals " << result.max_force_residual_N << " N, " << result.max_moment_residual_N_m
+      << " N m; quadriceps " << ws.quadriceps_force_N << " N";
   result.message = msg.str();
   return result;
 }

@@ -7,7 +7,13 @@
 // steps each coordinate against its residual's sign; genu solves all residuals at once with a
 // damped Newton iteration on a finite-difference Jacobian, which converges in a few
 // iterations from the zero-height placement. Each step is shortened so that no coordinate
-// moves more than 5 deg or 2 mm (settle.cc says why).
+// moves more than 5 deg or 2 mm (settle.cc says why). Where that joint search does not
+// converge (deep flexed starts, where the quadriceps starts unloaded far from equilibrium),
+// a second search from the placement solves in turn for the eleven positions at a held
+// quadriceps force and for the force by secant steps on the flexion residual; the better of
+// the two states is kept. At a flexed start where neither converges, both searches run again
+// from a second placement with the patella carried along the groove (Model::
+// q_initial_on_groove), and the best state of all is kept.
 #pragma once
 
 #include <string>
@@ -19,7 +25,9 @@ namespace genu {
 
 struct SettleResult {
   bool converged = false;
-  int iterations = 0;
+  int iterations = 0;      // Newton iterations, of both searches
+  bool in_turn = false;    // the state came from the second search (settle.cc)
+  bool on_groove = false;  // ... from the start with the patella on the groove (model.h)
   double max_force_residual_N = 0.0;
   double max_moment_residual_N_m = 0.0;
   std::string message;

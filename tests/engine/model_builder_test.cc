@@ -90,6 +90,73 @@ TEST(ModelBuilder, PcrImplantHasNoAcl) {
   EXPECT_EQ(DefaultModel().ligaments.size(), 11u);  // PCL x2, MCL x3, LCL, LPFL, MPFL, MPML, PL x2
 }
 
+// Mean length (m) of the patellar-ligament bundles at q.
+double PatellarLigamentLength(const Model& m, const VectorQ& q) {
+  Workspace ws(m);
+  ws.q = q;
+  ComputeKinematics(m, ws);
+  double sum = 0.0;
+  int n = 0;
+  for (const LigamentBundle& lig : m.ligaments) {
+    if (lig.name.rfind("patellar_", 0) != 0) continue;
+    sum += (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm();
+    ++n;
+  }
+  EXPECT_EQ(n, 2);
+  return sum / n;
+}
+
+const Model& BendFrom90() {
+  static const Model m = [] {
+    Config c = Config::Defaults();
+    c.Set("activity.start_flexion_deg=90");
+    return BuildModel(c);
+  }();
+  return m;
+}
+
+TEST(ModelBuilder, AFlexedStartKeepsTheSlackLengthsOfFullExtension) {
+  const Model& m = BendFrom90();
+  EXPECT_NEAR(m.q_initial[kKneeFlexion], 90.0 * M_PI / 180.0, 1e-12);
+  // source = "placed": the placement at full extension, whatever the activity's start.
+  EXPECT_EQ(m.q_reference, m.q_extension);
+  EXPECT_EQ(m.q_extension, DefaultModel().q_initial);
+  for (size_t i = 0; i < m.ligaments.size(); ++i) {
+    EXPECT_DOUBLE_EQ(m.ligaments[i].law.slack_length_m,
+                     DefaultModel().ligaments[i].law.slack_length_m)
+        << m.ligaments[i].name;
+  }
+}
+
+TEST(ModelBuilder, TheGroovePlacementCarriesThePatellaAtItsLigamentLength) {
+  const Model& m = BendFrom90();
+  // The extension pose of the patella on a femur flexed by 90 deg stretches the patellar
+  // ligament by centimetres. Carried along the groove, the dome just touches the trochlea and
+  // the ligament is within a millimetre of its length at full extension: the patella's orbit
+  // about the trochlear axis is bounded by the knee's flexion, which it reaches here.
+  const double extension = PatellarLigamentLength(m, m.q_extension);
+  EXPECT_GT(PatellarLigamentLength(m, m.q_initial), extension + 0.02);
+  EXPECT_NEAR(PatellarLigamentLength(m, m.q_initial_on_groove), extension, 1e-3);
+  EXPECT_NEAR(DeepestPoint(m, m.contacts[2], m.q_initial_on_groove), 0.0, 1e-6);
+  EXPECT_LT(m.q_initial_on_groove[kPfFlexion], -30.0 * M_PI / 180.0);
+  EXPECT_GE(m.q_initial_on_groove[kPfFlexion], -90.0 * M_PI / 180.0);
+  // At full extension there is only one placement.
+  EXPECT_EQ(DefaultModel().q_initial_on_groove, DefaultModel().q_initial);
+}
+
+TEST(Settle, SettlesABendThatStartsAt90Degrees) {
+  // From the zero-height placement at 90 deg the joint search alone stops short of the
+  // residuals (the quadriceps starts unloaded); the second search reaches them.
+  const Model& m = BendFrom90();
+  Workspace ws(m);
+  const SettleResult r = Settle(m, ws);
+  ASSERT_TRUE(r.converged) << r.message;
+  EXPECT_LT(r.max_force_residual_N, 5.0);
+  EXPECT_LT(r.max_moment_residual_N_m, 0.5);
+  EXPECT_EQ(ws.q[kKneeFlexion], m.q_initial[kKneeFlexion]);
+  EXPECT_GT(ws.quadriceps_force_N, 1000.0);
+}
+
 TEST(Settle, ReachesTheSpecResidualsAndTheReactionsBalanceTheWeight) {
   const Model& m = DefaultModel();
   Workspace ws(m);
