@@ -144,27 +144,29 @@ TEST(ModelBuilder, TheGroovePlacementCarriesThePatellaAtItsLigamentLength) {
   EXPECT_EQ(DefaultModel().q_initial_on_groove, DefaultModel().q_initial);
 }
 
+// Settles m from its initial pose and checks MODEL.md §8's residuals with the flexion held.
+SettleResult ExpectSettled(const Model& m, Workspace& ws) {
+  const SettleResult r = Settle(m, ws);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(r.max_force_residual_N, 5.0) << r.message;
+  EXPECT_LT(r.max_moment_residual_N_m, 0.5) << r.message;
+  EXPECT_EQ(ws.q[kKneeFlexion], m.q_initial[kKneeFlexion]);  // flexion held
+  return r;
+}
+
 TEST(Settle, SettlesABendThatStartsAt90Degrees) {
   // From the zero-height placement at 90 deg the joint search alone stops short of the
   // residuals (the quadriceps starts unloaded); the second search reaches them.
   const Model& m = BendFrom90();
   Workspace ws(m);
-  const SettleResult r = Settle(m, ws);
-  ASSERT_TRUE(r.converged) << r.message;
-  EXPECT_LT(r.max_force_residual_N, 5.0);
-  EXPECT_LT(r.max_moment_residual_N_m, 0.5);
-  EXPECT_EQ(ws.q[kKneeFlexion], m.q_initial[kKneeFlexion]);
+  ExpectSettled(m, ws);
   EXPECT_GT(ws.quadriceps_force_N, 1000.0);
 }
 
 TEST(Settle, ReachesTheSpecResidualsAndTheReactionsBalanceTheWeight) {
   const Model& m = DefaultModel();
   Workspace ws(m);
-  const SettleResult r = Settle(m, ws);
-  ASSERT_TRUE(r.converged) << r.message;
-  EXPECT_LT(r.max_force_residual_N, 5.0);
-  EXPECT_LT(r.max_moment_residual_N_m, 0.5);
-  EXPECT_EQ(ws.q[kKneeFlexion], m.q_initial[kKneeFlexion]);  // flexion held
+  ASSERT_TRUE(ExpectSettled(m, ws).converged);
   EXPECT_GT(ws.quadriceps_force_N, 0.0);
   // In equilibrium the ground carries the weight of every body (N), to the residuals' size.
   ComputeReactions(m, ws);
