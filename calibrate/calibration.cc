@@ -240,43 +240,72 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
     }
     result.history.insert(result.history.end(), fits[s].history.begin(), fits[s].history.end());
   }
-  // The optimum once more (its series and status), then the Jacobian there.
+  // The optimum once more (its series and status), then the Jacobian there. A perturbation of
+  // that Jacobian can land on a better point than any the solver evaluated (the fit had not
+  // converged along that direction). Then the result moves there and the Jacobian is taken
+  // again, at most twice, so that the result is the best point evaluated and its statistics
+  // are its own.
   CalibObjective at_optimum = objective.ForStart(result.best_start);
   const BatchResidualFunction batch = [&](const std::vector<std::vector<double>>& xs) {
     return at_optimum.EvaluateScaled(xs, xs.size() > 1);
   };
-  result.values = objective.FromScaled(best_x);
-  const TargetSeries series = at_optimum.SeriesScaled(best_x);
-  const std::vector<double> r = objective.Residuals(series);
-  result.cost = HalfSquaredNorm(r);
-  result.status_code = series.status_code;
-  result.reason = series.reason;
-  if (series.status_code != kVariantCompleted) {
-    result.warnings.push_back("the run at the optimum did not complete (" + series.reason +
-                              "): every start failed");
-  }
-  for (size_t t = 0; t < spec.targets.size(); ++t) {
-    const CalibTarget& target = spec.targets[t];
-    TargetFit f;
-    f.name = target.name;
-    f.channel = target.channel;
-    f.units = objective.target_units()[t];
-    f.activity_pct = target.activity_pct;
-    f.measured = target.values;
-    f.simulated = series.simulated[t];
-    double sum = 0.0, peak = 0.0;
-    for (size_t i = 0; i < f.measured.size(); ++i) {
-      const double e = f.simulated[i] - f.measured[i];
-      sum += e * e;
-      peak = std::max(peak, std::abs(e));
-      if (!std::isfinite(e)) peak = kInf;
+  std::vector<std::vector<double>> jacobian;
+  for (int round = 0;; ++round) {
+    result.values = objective.FromScaled(best_x);
+    const TargetSeries series = at_optimum.SeriesScaled(best_x);
+    const std::vector<double> r = objective.Residuals(series);
+    result.cost = HalfSquaredNorm(r);
+    result.status_code = series.status_code;
+    result.reason = series.reason;
+    if (series.status_code != kVariantCompleted) {
+      result.warnings.push_back("the run at the optimum did not complete (" + series.reason +
+                                "): every start failed");
     }
-    f.rms_error = f.measured.empty() ? 0.0 : std::sqrt(sum / f.measured.size());
-    f.peak_error = peak;
-    result.targets.push_back(std::move(f));
+    result.targets.clear();
+    for (size_t t = 0; t < spec.targets.size(); ++t) {
+      const CalibTarget& target = spec.targets[t];
+      TargetFit f;
+      f.name = target.name;
+      f.channel = target.channel;
+      f.units = objective.target_units()[t];
+      f.activity_pct = target.activity_pct;
+      f.measured = target.values;
+      f.simulated = series.simulated[t];
+      double sum = 0.0, peak = 0.0;
+      for (size_t i = 0; i < f.measured.size(); ++i) {
+        const double e = f.simulated[i] - f.measured[i];
+        sum += e * e;
+        peak = std::max(peak, std::abs(e));
+        if (!std::isfinite(e)) peak = kInf;
+      }
+      f.rms_error = f.measured.empty() ? 0.0 : std::sqrt(sum / f.measured.size());
+      f.peak_error = peak;
+      result.targets.push_back(std::move(f));
+    }
+    const size_t before = at_optimum.history().size();
+    jacobian = CentralJacobian(batch, best_x, bounds, spec.difference_step);
+    double better_cost = result.cost;
+    std::vector<double> better_values;
+    for (size_t i = before; i < at_optimum.history().size(); ++i) {
+      const Evaluation& e = at_optimum.history()[i];
+      if (e.status_code == kVariantCompleted && e.cost < better_cost) {
+        better_cost = e.cost;
+        better_values = e.values;
+      }
+    }
+    if (better_values.empty()) break;
+    std::ostringstream why;
+    why << "a perturbation of the Jacobian at the solver's optimum (cost " << result.cost
+        << ") had cost " << better_cost;
+    if (round == 2) {
+      result.warnings.push_back(why.str() +
+                                ": the fit has not converged; run it again from the "
+                                "result");
+      break;
+    }
+    result.warnings.push_back(why.str() + ": the result moved there");
+    best_x = objective.ToScaled(better_values);
   }
-  const std::vector<std::vector<double>> jacobian =
-      CentralJacobian(batch, best_x, bounds, spec.difference_step);
   ParameterStatistics(spec, jacobian, m, result);
   result.history.insert(result.history.end(), at_optimum.history().begin(),
                         at_optimum.history().end());

@@ -19,6 +19,7 @@
 namespace genu {
 namespace {
 
+using calib_test::ExpectResultIsTheBestEvaluated;
 using calib_test::kMclAnterior;
 using calib_test::kMclPosterior;
 using calib_test::SpecText;
@@ -132,6 +133,9 @@ TEST(CalibrationFitShort, EveryStartIsFittedAndTheBestKept) {
   EXPECT_EQ(second, 3);  // max_evaluations per start
   const int best = r.start_cost[0] <= r.start_cost[1] ? 0 : 1;
   EXPECT_EQ(r.best_start, best);
+  // Three evaluations per start leave the fit short of its optimum: the final Jacobian's
+  // perturbations may do better, and the result moves to the best of them.
+  ExpectResultIsTheBestEvaluated(r);
 }
 
 TEST(CalibrationObjective, InterpolatesOntoTheTargetAxis) {

@@ -2,7 +2,12 @@
 // stiffnesses fitted to their own tension channels.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <string>
+
+#include "calibrate/calibration.h"
+#include "sweep/record.h"
 
 namespace genu::calib_test {
 
@@ -53,6 +58,17 @@ weight = 2.0
 activity_pct = [0, 20, 40, 60, 80, 100]
 values = [0, 0, 0, 0, 0, 0]
 )";
+}
+
+// The result is the best completed point evaluated, the final Jacobian's perturbations
+// included, unless the result says the fit has not converged.
+inline void ExpectResultIsTheBestEvaluated(const CalibResult& r) {
+  for (const std::string& w : r.warnings) {
+    if (w.find("has not converged") != std::string::npos) return;
+  }
+  for (const Evaluation& e : r.history) {
+    if (e.status_code == kVariantCompleted) EXPECT_GE(e.cost, r.cost - 1e-12 * r.cost);
+  }
 }
 
 }  // namespace genu::calib_test

@@ -19,6 +19,7 @@
 namespace genu {
 namespace {
 
+using calib_test::ExpectResultIsTheBestEvaluated;
 using calib_test::kMclAnterior;
 using calib_test::kMclPosterior;
 using calib_test::kTrueAnterior;
@@ -85,6 +86,7 @@ TEST(CalibrationFit, CeresRecoversTwoLigamentStiffnesses) {
   for (const Evaluation& e : r.history) perturbed += e.jacobian ? 1 : 0;
   EXPECT_GT(perturbed, 0);
   EXPECT_EQ(perturbed % 4, 0);
+  ExpectResultIsTheBestEvaluated(r);
 
   // The result file and the override TOML that merges over the base.
   const std::string dir = (std::filesystem::temp_directory_path() /
@@ -121,6 +123,7 @@ TEST(CalibrationFit, BobyqaRecoversTwoLigamentStiffnesses) {
   spec.max_evaluations = 60;
   const CalibResult r = RunCalibration(spec, 0);
   ExpectRecovered(r);
+  ExpectResultIsTheBestEvaluated(r);
 }
 
 }  // namespace
