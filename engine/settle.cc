@@ -117,8 +117,8 @@ int Solve(const Model& model, Workspace& ws, double flexion, bool hold_quadricep
 
 // The quadriceps force and the positions solved in turn: the positions for a held F_Q, then
 // a secant step of F_Q on the flexion residual, until both vanish. Slower than the joint
-// solve, but each position solve is a well-posed equilibrium of the loaded components, which
-// the joint solve is not far from equilibrium with an unloaded quadriceps.
+// solve, but each position solve is a well-posed equilibrium of loaded components, while the
+// joint solve can stall far from equilibrium when it starts with an unloaded quadriceps.
 int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, VectorQ& r) {
   int iterations = Solve(model, ws, flexion, true, 50, z, r);
   // First F_Q step from an assumed 30 mm effective extensor arm (docs/deep_knee_bend.md §6).
