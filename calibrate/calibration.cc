@@ -295,7 +295,7 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
     }
     if (better_values.empty()) break;
     std::ostringstream why;
-    why << "a perturbation of the Jacobian at the solver's optimum (cost " << result.cost
+    why << "a perturbation of the Jacobian at the result (cost " << result.cost
         << ") had cost " << better_cost;
     if (round == 2) {
       result.warnings.push_back(why.str() +
