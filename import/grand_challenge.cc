@@ -283,7 +283,8 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
       << "\ncom_mm = " << Mm3(ref_mm(p + ".com_mm"))
       << "\ngyration_radii_mm = " << Mm3(ref_mm(p + ".gyration_radii_mm")) << "\n";
   }
-  s << "\n# Reference pose of the strains: the zero-height placement at full extension (MODEL.md 6).\n"
+  s << "\n# Reference pose of the strains: the zero-height placement at full extension (MODEL.md "
+       "6).\n"
        "[subject.reference_pose]\nsource = \"placed\"\nknee_angles_deg = [0.0, 0.0, 0.0]\n"
        "knee_translation_mm = [0.0, 0.0, 0.0]\npf_angles_deg = [0.0, 0.0, 0.0]\n"
        "pf_translation_mm = [0.0, 0.0, 0.0]\n";
