@@ -295,8 +295,8 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
     }
     if (better_values.empty()) break;
     std::ostringstream why;
-    why << "a perturbation of the Jacobian at the result (cost " << result.cost
-        << ") had cost " << better_cost;
+    why << "a perturbation of the Jacobian at the result (cost " << result.cost << ") had cost "
+        << better_cost;
     if (round == 2) {
       result.warnings.push_back(why.str() +
                                 ": the fit has not converged; run it again from the "
