@@ -495,7 +495,7 @@ double PatellarLigamentLength(const Model& m, const VectorQ& q) {
   std::array<Mat3<double>, kNumBodies> R;
   std::array<Vec3<double>, kNumBodies> p;
   BodyPoses<double>(m, q.data(), 0.0, R, p);
-  auto point = [&](const Attachment& a) {
+  auto point = [&](const Attachment& a) -> Eigen::Vector3d {
     return Eigen::Vector3d(p[a.body].x, p[a.body].y, p[a.body].z) + ToEigen(R[a.body]) * a.p_B;
   };
   double sum = 0.0;
@@ -535,9 +535,10 @@ void TouchTrochlea(const Model& m, VectorQ& q) {
 // trochlea's chart origin), as it rides the groove in a bend, by the angle that keeps the
 // patellar ligament at its length in the extension placement `extension` (the ligament's
 // length changes little from 30 to 110 deg in a weight-bearing lunge in vivo, PubMed Central
-// PMC1945121), at most the knee's flexion. The patella turns with its orbit, so it starts
-// over-flexed (by ~30 deg at 90 deg) and settling turns it back. Deep in flexion the extension
-// pose leaves the patella tens of millimetres from the groove it should sit in.
+// PMC1945121), or the angle that comes closest to it within the knee's flexion. The patella turns
+// with its orbit, so it starts over-flexed (by ~30 deg at 90 deg) and settling turns it back. Deep
+// in flexion the extension pose leaves the patella tens of millimetres from the groove it should
+// sit in.
 VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, const Model& m,
                         double flexion, const VectorQ* extension) {
   VectorQ q = VectorQ::Zero();
@@ -586,16 +587,29 @@ VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, con
     TouchTrochlea(m, g);
     return g;
   };
-  // Bisection on the ligament's length over phi in [-|flexion|, 0]: the length falls as the
-  // patella turns down the groove. Where the length is out of that range, the nearer end.
-  double lo = -std::abs(flexion), hi = 0.0;
-  if (PatellarLigamentLength(m, on_groove(lo)) > target) return on_groove(lo);
-  if (PatellarLigamentLength(m, on_groove(hi)) < target) return on_groove(hi);
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (PatellarLigamentLength(m, on_groove(mid)) > target ? hi : lo) = mid;
+  // From phi = 0 towards -|flexion| in 1 deg steps, the first step at which the ligament is no
+  // longer longer than at extension, then bisection within that step. The length is not
+  // monotonic in phi everywhere (the dome meets the trochlea's edges), hence the scan. Where it
+  // never gets that short, the step of the smallest difference.
+  const double step = kDeg, span = std::abs(flexion);
+  const int steps = static_cast<int>(std::ceil(span / step));
+  double best_phi = 0.0, best_gap = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= steps; ++k) {
+    const double phi = -std::min(k * step, span);
+    const double gap = PatellarLigamentLength(m, on_groove(phi)) - target;
+    if (std::abs(gap) < best_gap) {
+      best_gap = std::abs(gap);
+      best_phi = phi;
+    }
+    if (gap > 0.0 || k == 0) continue;
+    double lo = phi, hi = -std::min((k - 1) * step, span);  // L(lo) <= target < L(hi)
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (PatellarLigamentLength(m, on_groove(mid)) > target ? hi : lo) = mid;
+    }
+    return on_groove(0.5 * (lo + hi));
   }
-  return on_groove(0.5 * (lo + hi));
+  return on_groove(best_phi);
 }
 
 // The pose at which the reference-pose strains hold (subject.reference_pose): the placement at

@@ -131,12 +131,12 @@ TEST(ModelBuilder, AFlexedStartKeepsTheSlackLengthsOfFullExtension) {
 TEST(ModelBuilder, TheGroovePlacementCarriesThePatellaAtItsLigamentLength) {
   const Model& m = BendFrom90();
   // The extension pose of the patella on a femur flexed by 90 deg stretches the patellar
-  // ligament by centimetres. Carried along the groove, the dome just touches the trochlea and
-  // the ligament is within a millimetre of its length at full extension: the patella's orbit
-  // about the trochlear axis is bounded by the knee's flexion, which it reaches here.
+  // ligament by 56 mm. Carried along the groove, the dome just touches the trochlea and the
+  // ligament comes within 2 mm of its length at full extension (the closest the patella's
+  // orbit about the trochlear axis gets within the knee's 90 deg: 1.7 mm, at -88 deg).
   const double extension = PatellarLigamentLength(m, m.q_extension);
-  EXPECT_GT(PatellarLigamentLength(m, m.q_initial), extension + 0.02);
-  EXPECT_NEAR(PatellarLigamentLength(m, m.q_initial_on_groove), extension, 1e-3);
+  EXPECT_GT(PatellarLigamentLength(m, m.q_initial), extension + 0.05);
+  EXPECT_NEAR(PatellarLigamentLength(m, m.q_initial_on_groove), extension, 2e-3);
   EXPECT_NEAR(DeepestPoint(m, m.contacts[2], m.q_initial_on_groove), 0.0, 1e-6);
   EXPECT_LT(m.q_initial_on_groove[kPfFlexion], -30.0 * M_PI / 180.0);
   EXPECT_GE(m.q_initial_on_groove[kPfFlexion], -90.0 * M_PI / 180.0);
