@@ -141,10 +141,11 @@ int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, V
 SettleResult Settle(const Model& model, Workspace& ws) {
   SettleResult result;
   const double flexion = ws.q[kKneeFlexion];
-  // Starts: the state given (the zero-height placement), then, at a flexed start, the
-  // placement with the patella carried along the groove (engine/model.h).
-  std::vector<VectorQ> starts = {ws.q};
+  // Starts: at a flexed start, the placement with the patella carried along the groove
+  // (engine/model.h) first, then the state given (the zero-height placement).
+  std::vector<VectorQ> starts;
   if (model.q_initial_on_groove != model.q_initial) starts.push_back(model.q_initial_on_groove);
+  starts.push_back(ws.q);
   VectorQ z, r;
   bool first = true;
   for (size_t s = 0; s < starts.size() && (first || !Converged(r)); ++s) {
@@ -166,7 +167,7 @@ SettleResult Settle(const Model& model, Workspace& ws) {
       z = zs;
       r = rs;
       result.in_turn = in_turn;
-      result.on_groove = s > 0;
+      result.on_groove = starts.size() > 1 && s == 0;
     }
     first = false;
   }

@@ -7,13 +7,15 @@
 // steps each coordinate against its residual's sign; genu solves all residuals at once with a
 // damped Newton iteration on a finite-difference Jacobian, which converges in a few
 // iterations from the zero-height placement. Each step is shortened so that no coordinate
-// moves more than 5 deg or 2 mm (settle.cc says why). Where that joint search does not
-// converge (deep flexed starts, where the quadriceps starts unloaded far from equilibrium),
-// a second search from the placement solves in turn for the eleven positions at a held
-// quadriceps force and for the force by secant steps on the flexion residual; the better of
-// the two states is kept. At a flexed start where neither converges, both searches run again
-// from a second placement with the patella carried along the groove (Model::
-// q_initial_on_groove), and the best state of all is kept.
+// moves more than 5 deg or 2 mm (settle.cc says why).
+//
+// At a flexed start the search runs first from a placement with the patella carried along the
+// groove (Model::q_initial_on_groove), then, if that does not converge, from the zero-height
+// placement, whose patella is still in its extension pose on the femur. From that pose a
+// loaded, flexed knee can settle into false equilibria (the patella spun by ~50 deg: stair
+// ascent of docs/validation.md). For each start, when the joint search does not converge, a
+// second search solves in turn for the eleven positions at a held quadriceps force and for the
+// force by secant steps on the flexion residual. The best state of all is kept.
 #pragma once
 
 #include <string>
