@@ -233,8 +233,8 @@ struct Model {
   Eigen::Matrix<double, kNq, 1> q_initial = Eigen::Matrix<double, kNq, 1>::Zero();
   double initial_quadriceps_force_N = 0.0;
   // The same placement with the patella carried along the groove to the length its ligament
-  // has at full extension (engine/model_builder.cc): settling's second start (engine/settle.h).
-  // Equal to q_initial at full extension.
+  // has at full extension (engine/model_builder.cc): settling's first start at a flexed knee
+  // (engine/settle.h). Equal to q_initial at full extension.
   Eigen::Matrix<double, kNq, 1> q_initial_on_groove = Eigen::Matrix<double, kNq, 1>::Zero();
   // The same placement at full extension: the "placed" reference pose of the ligaments.
   Eigen::Matrix<double, kNq, 1> q_extension = Eigen::Matrix<double, kNq, 1>::Zero();

@@ -530,7 +530,7 @@ void TouchTrochlea(const Model& m, VectorQ& q) {
 // Zero femur height: at the given flexion (rad), with no axial rotation, choose adduction and
 // the superior translation so that both condyles just touch their plateaus. Then zero patella
 // height. Without `extension` the patella starts at the implant's reference pose on the
-// femur, its pose at full extension. With it (settling's second start at a flexed knee) it is
+// femur, its pose at full extension. With it (settling's first start at a flexed knee) it is
 // first carried along the trochlea: turned about the trochlear axis (femoral Z through the
 // trochlea's chart origin), as it rides the groove in a bend, by the angle that keeps the
 // patellar ligament at its length in the extension placement `extension` (the ligament's
