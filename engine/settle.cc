@@ -136,6 +136,17 @@ int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, V
   return iterations;
 }
 
+// A settled patella that a knee can hold: it flexes with the knee (pf_flexion runs opposite to
+// knee flexion, about -0.7 of it in a bend, docs/frames.md), and neither spins nor tilts by more
+// than 30 deg. The searches can end in equilibria outside these bounds (a patella turned
+// upside down, or spun off the groove) which balance every residual but are no knee's.
+bool PatellaPlausible(const VectorQ& z, double flexion) {
+  constexpr double deg = std::numbers::pi / 180.0;
+  const double pf = z[kPfFlexion];
+  return pf <= 10.0 * deg && pf >= -(std::abs(flexion) + 20.0 * deg) &&
+         std::abs(z[kPfSpin]) <= 30.0 * deg && std::abs(z[kPfTilt]) <= 30.0 * deg;
+}
+
 }  // namespace
 
 SettleResult Settle(const Model& model, Workspace& ws) {
@@ -146,9 +157,10 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   std::vector<VectorQ> starts;
   if (model.q_initial_on_groove != model.q_initial) starts.push_back(model.q_initial_on_groove);
   starts.push_back(ws.q);
+  // The best state: a plausible patella first (PatellaPlausible), then the smaller residual.
   VectorQ z, r;
-  bool first = true;
-  for (size_t s = 0; s < starts.size() && (first || !Converged(r)); ++s) {
+  bool first = true, plausible = false;
+  for (size_t s = 0; s < starts.size() && (first || !Converged(r) || !plausible); ++s) {
     VectorQ zs = starts[s], rs;
     zs[0] = ws.quadriceps_force_N;
     const VectorQ z_start = zs;
@@ -163,16 +175,20 @@ SettleResult Settle(const Model& model, Workspace& ws) {
         in_turn = true;
       }
     }
-    if (first || rs.norm() < r.norm()) {
+    const bool plausible_s = PatellaPlausible(zs, flexion);
+    if (first || (plausible_s && !plausible) ||
+        (plausible_s == plausible && rs.norm() < r.norm())) {
       z = zs;
       r = rs;
+      plausible = plausible_s;
       result.in_turn = in_turn;
       result.on_groove = starts.size() > 1 && s == 0;
     }
     first = false;
   }
   r = Residual(model, ws, z, flexion);  // leave ws at the final state
-  result.converged = Converged(r);
+  result.patella_plausible = plausible;
+  result.converged = Converged(r) && plausible;
   for (int i = 0; i < kNq; ++i) {
     if (IsRotation(i)) {
       result.max_moment_residual_N_m =
@@ -186,6 +202,7 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   std::ostringstream msg;
   msg << (result.converged ? "settled" : "not settled") << " after " << result.iterations
       << " Newton iterations";
+  if (!plausible) msg << " (the patella's pose is implausible)";
   if (result.on_groove) msg << " (from the patella carried along the groove)";
   if (result.in_turn) msg << " (quadriceps force and positions in turn)";
   msg << ": residuals " << result.max_force_residual_N << " N, " << result.max_moment_residual_N_m
