@@ -242,6 +242,41 @@ TEST(GrandChallengeJw, GaitWindowSettlesAndStartsWithoutPenetration) {
   for (double d : depth->values) EXPECT_LT(d, 1.0);
 }
 
+// The loaded, flexed starts of JW's chair rise (seat-off, knee 98 deg) and stair ascent (end
+// of weight acceptance, knee 62 deg), with the committed run files. From the zero-height
+// placement's extension-pose patella the searches ended in false equilibria that balance every
+// residual: the stair's patella spun by 49 deg, the chair's turned upside down (+80 deg of
+// patellar flexion), and the guards ended both runs within 11 ms. Settling now starts from the
+// patella carried along the groove and rejects such states (engine/settle.h): the patella
+// flexes with the knee, by less than the knee, and stays within 30 deg of spin and tilt; the
+// stair settles to the spec's residuals, the chair to within a few times them.
+TEST(GrandChallengeJw, FlexedStartsSettleWithThePatellaOnTheGroove) {
+  const std::filesystem::path source(GENU_SOURCE_DIR);
+  if (!std::filesystem::exists(source / ".." / "shared" / "data" / "gc4-jw" / "trials")) {
+    GTEST_SKIP() << "../shared/data/gc4-jw is absent next to the repository";
+  }
+  for (const char* trial : {"stairupf1", "chairrise1"}) {
+    Config c = Config::Defaults();
+    c.MergeFile((source / "data" / "validation" / ("jw_" + std::string(trial) + ".toml")).string());
+    const Model m = BuildModel(c);
+    const double flexion = m.q_initial[kKneeFlexion];
+    ASSERT_GT(flexion, 1.0) << trial;  // rad: both start beyond 57 deg
+    Workspace ws(m);
+    const SettleResult r = Settle(m, ws);
+    EXPECT_TRUE(r.patella_plausible) << trial << ": " << r.message;
+    EXPECT_LT(ws.q[kPfFlexion], 0.0) << trial;
+    EXPECT_GT(ws.q[kPfFlexion], -flexion) << trial;
+    EXPECT_LT(std::abs(ws.q[kPfSpin]), 0.2) << trial;  // rad
+    EXPECT_LT(std::abs(ws.q[kPfTilt]), 0.2) << trial;
+    if (std::string(trial) == "stairupf1") {
+      EXPECT_TRUE(r.converged) << r.message;
+    } else {
+      EXPECT_LT(r.max_force_residual_N, 50.0) << r.message;
+      EXPECT_LT(r.max_moment_residual_N_m, 5.0) << r.message;
+    }
+  }
+}
+
 TEST(GrandChallenge, MissingDataIsNamed) {
   try {
     ImportGrandChallenge("/nonexistent/gc4-jw");
