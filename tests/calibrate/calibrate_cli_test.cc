@@ -32,12 +32,7 @@ CommandResult Genu(const std::string& args) {
   return r;
 }
 
-std::filesystem::path TempDir() {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("genu_calibrate_cli_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path TempDir() { return calib_test::ScratchDir("genu_calibrate_cli"); }
 
 TEST(CalibrateCli, WritesResultAndOverrideToml) {
   const std::filesystem::path dir = TempDir();

@@ -199,20 +199,12 @@ TEST(CalibrationSpec, MissingPiecesAndCsvProblemsAreNamed) {
             std::string::npos);
   EXPECT_NE(ErrorOf("x = 1\n").find("bad.toml: no [calibrate] table"), std::string::npos);
   EXPECT_NE(ErrorOf("[calibrate\n").find("bad.toml:1"), std::string::npos);
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("genu_calibration_spec_" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::create_directories(dir);
+  const std::string dir = calib_test::ScratchDir("genu_calibration_spec").string();
   {
     std::ofstream out(dir + "/measured.csv");
     out << "pct,force_N\n0,10\n50,20\n100,30\n";
   }
-  const std::string head = R"(
-[calibrate]
-[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
-lower = 10.0
-upper = 400.0
-start = 180.0
+  const std::string head = std::string(calib_test::kLclSpecHead) + R"(
 [calibrate.targets.tf]
 channel = "tf_total_force_N"
 csv = "measured.csv"
@@ -233,18 +225,10 @@ x_column = "pct"
 // A target from an OpenSim storage file over % gait (the DM fluoroscopy's layout) in metres,
 // scaled to mm with an offset, and a window of the gait cycle mapped onto activity %.
 TEST(CalibrationSpec, StorageTargetWithScaleOffsetAndWindow) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("genu_calibration_sto_" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::create_directories(dir);
+  const std::string dir = calib_test::ScratchDir("genu_calibration_sto").string();
   std::ofstream(dir + "/gait.sto") << "version=3\nendheader\ntime\tknee_ant_r\n"
                                       "0\t-0.0074\n20\t-0.0050\n40\t-0.0070\n60\t-0.0066\n";
-  const std::string head = R"(
-[calibrate]
-[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
-lower = 10.0
-upper = 400.0
-start = 180.0
+  const std::string head = std::string(calib_test::kLclSpecHead) + R"(
 [calibrate.targets.ap]
 channel = "femur_ap_mm"
 csv = "gait.sto"
@@ -276,10 +260,10 @@ y_column = "knee_ant_r"
       << e;
   // Inline series are scaled too.
   const CalibSpec in = ParseCalibSpec(
-      "[calibrate]\n[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]\n"
-      "lower = 10.0\nupper = 400.0\nstart = 180.0\n[calibrate.targets.rot]\n"
-      "channel = \"internal_rotation_deg\"\nactivity_pct = [0, 100]\nvalues = [0.1, -0.2]\n"
-      "scale = -10.0\n",
+      std::string(calib_test::kLclSpecHead) +
+          "[calibrate.targets.rot]\n"
+          "channel = \"internal_rotation_deg\"\nactivity_pct = [0, 100]\nvalues = [0.1, -0.2]\n"
+          "scale = -10.0\n",
       "in.toml", dir);
   EXPECT_EQ(in.targets[0].values, (std::vector<double>{-1.0, 2.0}));
   // Bad values name the key and the rule.
@@ -296,12 +280,11 @@ y_column = "knee_ant_r"
   EXPECT_NE(e.find("calibrate.targets.ap.offset"), std::string::npos) << e;
   // Without a window, % gait beyond 100 is outside the activity's axis.
   std::ofstream(dir + "/long.sto") << "endheader\ntime\tknee_ant_r\n0\t0.001\n120\t0.002\n";
-  e = ErrorOf(
-      "[calibrate]\n[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]\n"
-      "lower = 10.0\nupper = 400.0\nstart = 180.0\n[calibrate.targets.ap]\n"
-      "channel = \"femur_ap_mm\"\ncsv = \"long.sto\"\nx_column = \"time\"\n"
-      "y_column = \"knee_ant_r\"\n",
-      dir);
+  e = ErrorOf(std::string(calib_test::kLclSpecHead) +
+                  "[calibrate.targets.ap]\n"
+                  "channel = \"femur_ap_mm\"\ncsv = \"long.sto\"\nx_column = \"time\"\n"
+                  "y_column = \"knee_ant_r\"\n",
+              dir);
   EXPECT_NE(e.find("point 2 = 120: must increase strictly within [0, 100]"), std::string::npos)
       << e;
 }

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <string>
 
 #include "calibrate/calibration.h"
@@ -59,6 +62,24 @@ activity_pct = [0, 20, 40, 60, 80, 100]
 values = [0, 0, 0, 0, 0, 0]
 )";
 }
+
+// A directory of this test process under the system's temporary directory, created if absent:
+// <tmp>/<name>_<pid>.
+inline std::filesystem::path ScratchDir(const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// The head of a small spec: one parameter, the LCL's stiffness (N/mm), then its targets.
+inline constexpr const char* kLclSpecHead = R"(
+[calibrate]
+[calibrate.parameters."subject.ligaments.lcl.stiffness_n_per_mm"]
+lower = 10.0
+upper = 400.0
+start = 180.0
+)";
 
 // The result is the best completed point evaluated, the final Jacobian's perturbations
 // included, unless the result says the fit has not converged.

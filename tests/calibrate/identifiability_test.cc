@@ -89,10 +89,7 @@ TEST(CalibrationFit, CeresRecoversTwoLigamentStiffnesses) {
   ExpectResultIsTheBestEvaluated(r);
 
   // The result file and the override TOML that merges over the base.
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("genu_calibration_fit_" + std::to_string(::getpid())))
-                              .string();
-  std::filesystem::create_directories(dir);
+  const std::string dir = calib_test::ScratchDir("genu_calibration_fit").string();
   WriteCalibFile(dir + "/CALIB.h5", spec, r);
   {
     h5::Handle file = h5::OpenFile(dir + "/CALIB.h5", h5::Mode::kReadOnly);

@@ -90,10 +90,8 @@ void ExpectSameFile(const std::string& a, const std::string& b) {
 }
 
 fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  fs::remove_all(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid())));
+  return calib_test::ScratchDir(name);
 }
 
 TEST(CalibrateKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {

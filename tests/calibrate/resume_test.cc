@@ -25,12 +25,7 @@ namespace {
 
 using calib_test::SpecText;
 
-std::string TempDir() {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                  ("genu_calibration_resume_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+std::string TempDir() { return calib_test::ScratchDir("genu_calibration_resume").string(); }
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 

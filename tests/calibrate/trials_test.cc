@@ -16,16 +16,12 @@
 #include "engine/model_builder.h"
 #include "engine/simulate.h"
 #include "sweep/record.h"
+#include "tests/calibrate/fixture.h"
 
 namespace genu {
 namespace {
 
-std::filesystem::path Dir() {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("genu_calib_trials_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path Dir() { return calib_test::ScratchDir("genu_calib_trials"); }
 
 // A short bend to `end_deg` as a trial's run file, with `more` TOML after it.
 void WriteTrial(const std::filesystem::path& file, double end_deg, const std::string& more = "") {
