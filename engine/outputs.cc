@@ -137,6 +137,8 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
     const std::string& n = m.muscles[i].name;
     out("muscle_" + n + "_force_N", "N", n + " fibre force",
         val([&](const Workspace& w) { return w.fibre_force_N[i]; }));
+    out("muscle_" + n + "_length_mm", "mm", n + " path length, origin to insertion over its wrap",
+        val([&](const Workspace& w) { return 1e3 * w.fibre_length_m[i]; }));
     if (m.muscles[i].wrap_cylinder >= 0) {
       out("muscle_" + n + "_wrap_deg", "deg",
           n + " angle wrapped on its cylinder (0: straight line, not wrapping)",

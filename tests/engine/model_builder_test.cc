@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "engine/config.h"
 #include "engine/forward.h"
@@ -152,6 +154,43 @@ SettleResult ExpectSettled(const Model& m, Workspace& ws) {
   EXPECT_LT(r.max_moment_residual_N_m, 0.5) << r.message;
   EXPECT_EQ(ws.q[kKneeFlexion], m.q_initial[kKneeFlexion]);  // flexion held
   return r;
+}
+
+TEST(Muscles, GeneralisedForcesAreMinusTheGradientOfThePathLengths) {
+  // Virtual work in the whole model: at fixed fibre forces F_i the muscles' generalised force
+  // on every coordinate is -sum_i F_i dL_i/dq, with L_i the recorded path lengths (over the
+  // wrap cylinder, and through the trunk and tibia that the prescribed motion ties to knee
+  // flexion). At 90 deg with the patella on the groove the extensors wrap.
+  const Model& m = BendFrom90();
+  Workspace ws(m);
+  ws.q = m.q_initial_on_groove;
+  ws.u.setZero();
+  ws.quadriceps_force_N = 1000.0;
+  Forward(m, ws);
+  const std::vector<double> force = ws.fibre_force_N;
+  double wrapped = 0.0;
+  for (double a : ws.fibre_wrap_angle_rad) wrapped = std::max(wrapped, a);
+  ASSERT_GT(wrapped, 0.1);
+  auto work = [&](const VectorQ& q) {
+    Workspace w(m);
+    w.q = q;
+    w.u.setZero();
+    w.quadriceps_force_N = ws.quadriceps_force_N;
+    ComputeKinematics(m, w);
+    ComputeMuscles(m, w);
+    double sum = 0.0;
+    for (size_t i = 0; i < force.size(); ++i) sum += force[i] * w.fibre_length_m[i];
+    return sum;  // J, for lengths in m
+  };
+  const double h = 1e-6;  // rad or m
+  for (int j = 0; j < kNq; ++j) {
+    VectorQ plus = ws.q, minus = ws.q;
+    plus[j] += h;
+    minus[j] -= h;
+    const double expected = -(work(plus) - work(minus)) / (2.0 * h);
+    EXPECT_NEAR(ws.qfrc_muscle[j], expected, 1e-5 * std::max(1.0, std::abs(expected)))
+        << CoordinateName(j);
+  }
 }
 
 TEST(Settle, SettlesABendThatStartsAt90Degrees) {
