@@ -172,6 +172,12 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   out("knee_flexion_posture_N_m", "N m",
       "generalised force of the hip and ankle posture moments on knee flexion",
       val([](const Workspace& w) { return w.qfrc_posture[kKneeFlexion]; }));
+  out("knee_flexion_weights_N_m", "N m",
+      "load of the body's weight on knee flexion: gravity plus the posture moments' share that "
+      "holds the weights (their share that holds the muscles' pull on pelvis and foot left out)",
+      val([](const Workspace& w) {
+        return w.qfrc_gravity[kKneeFlexion] + w.qfrc_posture_weights[kKneeFlexion];
+      }));
 
   // Reactions, in ground.
   auto vec3 = [&](const std::string& base, const char* units, const std::string& desc, auto get) {
@@ -194,8 +200,13 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
        [](const Workspace& w) { return w.ground_force_N; });
   out("centre_of_mass_ap_mm", "mm",
       "model's centre of mass (its share of the upper body included) ahead of the foot-ground "
-      "point, along ground X: near 0 while the stance is balanced over the midfoot",
+      "point (the subject's midfoot point, on the foot), along ground X: near 0 while the "
+      "stance is balanced over the midfoot",
       val([&](const Workspace& w) {
+        // On the foot, not the ground origin: a measured activity puts its pivot (the heel
+        // or the forefoot) at the ground origin.
+        const BodyKinematics& foot = w.body[kFoot];
+        const double midfoot_x = (foot.p_NoBo_N + foot.R_NB * m.p_FootoGround_Foot).x();
         double mass = 0.0, moment = 0.0;
         for (int b = 0; b < kNumBodies; ++b) {
           const double mb =
@@ -203,7 +214,7 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
           mass += mb;
           moment += mb * w.body[b].p_NoBcm_N.x();
         }
-        return 1e3 * (moment / mass - m.p_NoGround_N.x());
+        return 1e3 * (moment / mass - midfoot_x);
       }));
   out("hip_spring_force_z_N", "N", "contralateral hip spring force on the pelvis (ground Z)",
       val([](const Workspace& w) { return w.hip_spring_force_N.z(); }));

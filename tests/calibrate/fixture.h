@@ -88,7 +88,9 @@ inline void ExpectResultIsTheBestEvaluated(const CalibResult& r) {
     if (w.find("has not converged") != std::string::npos) return;
   }
   for (const Evaluation& e : r.history) {
-    if (e.status_code == kVariantCompleted) EXPECT_GE(e.cost, r.cost - 1e-12 * r.cost);
+    if (e.status_code == kVariantCompleted) {
+      EXPECT_GE(e.cost, r.cost - 1e-12 * r.cost);
+    }
   }
 }
 

@@ -15,6 +15,7 @@
 #include "engine/controller.h"
 #include "engine/forward.h"
 #include "engine/model_builder.h"
+#include "engine/simulate.h"
 
 namespace genu {
 namespace {
@@ -169,6 +170,41 @@ TEST(MeasuredActivity, FootPivotsOnTheHeelThenOnTheForefoot) {
   ComputeKinematics(m, ws);
   EXPECT_NEAR(std::atan2(ws.body[kFoot].R_NB(0, 1), ws.body[kFoot].R_NB(1, 1)), 10.0 * kPi / 180.0,
               1e-3);
+}
+
+TEST(MeasuredActivity, BalanceAndWeightChannelsByHand) {
+  // The heel is the ground origin here, but the centre of mass is measured from the subject's
+  // midfoot point on the foot; the weights' load on knee flexion is every weight above the knee
+  // times its lever about the knee (the posture moments hold the pelvis, so the upper body
+  // acts at its own centre of mass).
+  const Model m = BuildModel(MeasuredConfig());
+  Workspace ws(m);
+  ws.time_s = 0.3;
+  Forward(m, ws);
+  std::vector<Channel> channels = DeclareChannels(m);
+  RecordSample(m, ws, channels);
+  auto value = [&](const std::string& name) {
+    for (const Channel& c : channels) {
+      if (c.name == name) return c.values.back();
+    }
+    ADD_FAILURE() << "no channel " << name;
+    return 0.0;
+  };
+  double mass = 0.0, moment = 0.0;
+  for (int b = 0; b < kNumBodies; ++b) {
+    mass += m.bodies[b].mass_kg;
+    moment += m.bodies[b].mass_kg * ws.body[b].p_NoBcm_N.x();
+  }
+  const BodyKinematics& foot = ws.body[kFoot];
+  const double midfoot_x = (foot.p_NoBo_N + foot.R_NB * m.p_FootoGround_Foot).x();
+  EXPECT_GT(midfoot_x, 0.05);  // well ahead of the heel pivot at the ground origin
+  EXPECT_NEAR(value("centre_of_mass_ap_mm"), 1e3 * (moment / mass - midfoot_x), 1e-9);
+  double load = 0.0;
+  const double knee_x = ws.body[kFemur].p_NoBo_N.x();  // the femur origin is the knee centre
+  for (int b : {kFemur, kPatella, kPelvis}) {
+    load += m.bodies[b].mass_kg * -m.gravity_N.y() * (knee_x - ws.body[b].p_NoBcm_N.x());
+  }
+  EXPECT_NEAR(value("knee_flexion_weights_N_m"), load, 1e-6 * std::abs(load));
 }
 
 TEST(MeasuredActivity, TorsoMassWindowsAndHipSpring) {
