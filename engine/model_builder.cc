@@ -248,7 +248,7 @@ std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
 // A time-driven activity from a measured trial (MODEL.md §7): the knee flexion the controller
 // tracks, the tibia's lean on the foot from the ankle angle, the foot's heel rise (optional
 // second table) and the pelvis's flexion in ground from the sagittal chain
-//   trunk = hip flexion - knee flexion + tibia lean in ground,
+//   trunk = hip flexion - knee flexion + tibia lean in ground + trunk_flexion_offset_deg,
 //   tibia lean in ground = heel rise - ankle plantar flexion,
 // all in degrees (docs/activities.md).
 void ReadMeasuredActivity(const Config& c, Model& m) {
@@ -322,10 +322,13 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
     const double offset = c.Number("activity.foot.heel_rise_offset_deg", -90.0, 90.0);
     for (double& h : heel) h -= offset;
   }
+  // The upper body's centre of mass lies on the pelvis frame's +Y; a data pelvis frame tilted
+  // against the trunk (e.g. anatomical, tilted forward in quiet standing) turns it by the offset.
+  const double trunk_offset = c.Number("activity.trunk_flexion_offset_deg", -90.0, 90.0);
   std::vector<double> lean(time.size()), trunk(time.size());
   for (size_t i = 0; i < time.size(); ++i) {
     lean[i] = -ankle[i];
-    trunk[i] = hip[i] - knee[i] + heel[i] + lean[i];
+    trunk[i] = hip[i] - knee[i] + heel[i] + lean[i] + trunk_offset;
   }
   tm.desired_flexion_deg = CubicSpline(time, knee);
   tm.foot_heel_rise_deg = CubicSpline(time, heel);

@@ -97,6 +97,13 @@ TEST(MeasuredActivity, MapsTheTrialOntoTheTimedMotions) {
                 1e-5);
     EXPECT_NEAR(m.timed.foot_heel_rise_deg(trial_t), 0.0, 1e-12);
   }
+  // The trunk offset turns the upper body forward by its angle, at every instant.
+  const Model turned =
+      BuildModel(MeasuredConfig("filter_cutoff_hz = 0.0\ntrunk_flexion_offset_deg = 11.5\n"));
+  for (double t = 0.5; t <= 1.5; t += 0.25) {
+    EXPECT_NEAR(turned.timed.trunk_flexion_deg(t), m.timed.trunk_flexion_deg(t) + 11.5, 1e-12);
+    EXPECT_NEAR(turned.timed.tibia_lean_deg(t), m.timed.tibia_lean_deg(t), 1e-12);
+  }
 }
 
 TEST(MeasuredActivity, FilterLeavesASlowTrialAlmostUnchanged) {
