@@ -135,18 +135,6 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
   ws.qfrc_hip_spring.noalias() = ws.body[kPelvis].J_o.transpose() * ws.hip_spring_force_N;
   PostureMomentsOf(model, ws, ws.wrench_muscle, 1.0, ws.hip_moment_N_m, ws.ankle_moment_N_m);
   ws.qfrc_posture = ProjectPosture(ws, ws.hip_moment_N_m, ws.ankle_moment_N_m);
-  {
-    // The share that holds the weights, without the muscles' pull: with gravity, the load of
-    // the body's weight on each coordinate (the output channel knee_flexion_weights_N_m).
-    static const BodyWrenches kNoMuscles = [] {
-      BodyWrenches w;
-      w.Clear();
-      return w;
-    }();
-    Eigen::Vector3d hip_weights, ankle_weights;
-    PostureMomentsOf(model, ws, kNoMuscles, 1.0, hip_weights, ankle_weights);
-    ws.qfrc_posture_weights = ProjectPosture(ws, hip_weights, ankle_weights);
-  }
   if (model.posture.hip || model.posture.ankle) {
     Eigen::Vector3d hip_unit, ankle_unit;
     PostureMomentsOf(model, ws, ws.wrench_quadriceps_unit, 0.0, hip_unit, ankle_unit);
@@ -157,6 +145,17 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
                     ws.qfrc_hip_spring + ws.qfrc_posture;
   ws.mass_factor.compute(ws.mass_matrix);
   ws.qacc = ws.mass_factor.solve(ws.qfrc_applied - ws.qfrc_bias);
+}
+
+VectorQ PostureWeightsForce(const Model& model, const Workspace& ws) {
+  static const BodyWrenches kNoMuscles = [] {
+    BodyWrenches w;
+    w.Clear();
+    return w;
+  }();
+  Eigen::Vector3d hip_N_m, ankle_N_m;
+  PostureMomentsOf(model, ws, kNoMuscles, 1.0, hip_N_m, ankle_N_m);
+  return ProjectPosture(ws, hip_N_m, ankle_N_m);
 }
 
 void ComputeReactions(const Model& model, Workspace& ws) {

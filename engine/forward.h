@@ -20,6 +20,10 @@ void ComputeContacts(const Model& model, Workspace& ws);
 void ComputeDynamics(const Model& model, Workspace& ws);
 // engine/dynamics.cc: (kinematics, wrenches, qacc) => hip, ground and tray reactions.
 void ComputeReactions(const Model& model, Workspace& ws);
+// engine/dynamics.cc: the posture moments' share that holds the weights (and the hip spring),
+// without the muscles' pull, as a generalised force (for output: with qfrc_gravity, the load of
+// the body's weight on each coordinate). Needs the kinematics and hip_spring_force_N.
+VectorQ PostureWeightsForce(const Model& model, const Workspace& ws);
 
 // All stages up to qacc for the state in ws (q, u, time_s, quadriceps_force_N).
 void Forward(const Model& model, Workspace& ws);

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "engine/controller.h"
+#include "engine/forward.h"
 #include "engine/kinematics.h"
 #include "engine/simulate.h"
 
@@ -175,8 +176,8 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   out("knee_flexion_weights_N_m", "N m",
       "load of the body's weight on knee flexion: gravity plus the posture moments' share that "
       "holds the weights (their share that holds the muscles' pull on pelvis and foot left out)",
-      val([](const Workspace& w) {
-        return w.qfrc_gravity[kKneeFlexion] + w.qfrc_posture_weights[kKneeFlexion];
+      val([&](const Workspace& w) {
+        return w.qfrc_gravity[kKneeFlexion] + PostureWeightsForce(m, w)[kKneeFlexion];
       }));
 
   // Reactions, in ground.

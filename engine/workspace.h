@@ -73,7 +73,6 @@ struct Workspace {
   VectorQ qfrc_hip_spring;             // contralateral hip spring (MODEL.md §5.5)
   Eigen::Vector3d hip_spring_force_N;  // its force on the pelvis at the hip centre, N
   VectorQ qfrc_posture;                // hip and ankle posture moments (Model::posture)
-  VectorQ qfrc_posture_weights;        // their share that holds the weights (and the hip spring)
   Eigen::Vector3d hip_moment_N_m;      // on the pelvis from the femur, N m (0 when off)
   Eigen::Vector3d ankle_moment_N_m;    // on the tibia from the foot, N m (0 when off)
   VectorQ qfrc_quadriceps_unit;  // generalised force per newton of F_Q (qacc is linear in F_Q)
