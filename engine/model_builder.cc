@@ -322,8 +322,8 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
     const double offset = c.Number("activity.foot.heel_rise_offset_deg", -90.0, 90.0);
     for (double& h : heel) h -= offset;
   }
-  // The upper body's centre of mass lies on the pelvis frame's +Y; a data pelvis frame tilted
-  // against the trunk (e.g. anatomical, tilted forward in quiet standing) turns it by the offset.
+  // The upper body's centre of mass lies on the pelvis frame's +Y; for a data pelvis frame that
+  // is tilted in quiet standing (JW's: -11.7 deg by the chain) the offset stands it upright.
   const double trunk_offset = c.Number("activity.trunk_flexion_offset_deg", -90.0, 90.0);
   std::vector<double> lean(time.size()), trunk(time.size());
   for (size_t i = 0; i < time.size(); ++i) {
