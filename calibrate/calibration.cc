@@ -99,6 +99,34 @@ double HalfSquaredNorm(const std::vector<double>& r) {
   return 0.5 * s;
 }
 
+// Each target's measured and simulated series at the result, with its RMS and peak errors
+// (in the channel's units).
+std::vector<TargetFit> TargetFits(const CalibSpec& spec, const std::vector<std::string>& units,
+                                  const TargetSeries& series) {
+  std::vector<TargetFit> fits;
+  for (size_t t = 0; t < spec.targets.size(); ++t) {
+    const CalibTarget& target = spec.targets[t];
+    TargetFit f;
+    f.name = target.name;
+    f.channel = target.channel;
+    f.units = units[t];
+    f.activity_pct = target.activity_pct;
+    f.measured = target.values;
+    f.simulated = series.simulated[t];
+    double sum = 0.0, peak = 0.0;
+    for (size_t i = 0; i < f.measured.size(); ++i) {
+      const double e = f.simulated[i] - f.measured[i];
+      sum += e * e;
+      peak = std::max(peak, std::abs(e));
+      if (!std::isfinite(e)) peak = kInf;
+    }
+    f.rms_error = f.measured.empty() ? 0.0 : std::sqrt(sum / f.measured.size());
+    f.peak_error = peak;
+    fits.push_back(std::move(f));
+  }
+  return fits;
+}
+
 }  // namespace
 
 void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<double>>& jacobian,
@@ -261,27 +289,7 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
       result.warnings.push_back("the run at the optimum did not complete (" + series.reason +
                                 "): every start failed");
     }
-    result.targets.clear();
-    for (size_t t = 0; t < spec.targets.size(); ++t) {
-      const CalibTarget& target = spec.targets[t];
-      TargetFit f;
-      f.name = target.name;
-      f.channel = target.channel;
-      f.units = objective.target_units()[t];
-      f.activity_pct = target.activity_pct;
-      f.measured = target.values;
-      f.simulated = series.simulated[t];
-      double sum = 0.0, peak = 0.0;
-      for (size_t i = 0; i < f.measured.size(); ++i) {
-        const double e = f.simulated[i] - f.measured[i];
-        sum += e * e;
-        peak = std::max(peak, std::abs(e));
-        if (!std::isfinite(e)) peak = kInf;
-      }
-      f.rms_error = f.measured.empty() ? 0.0 : std::sqrt(sum / f.measured.size());
-      f.peak_error = peak;
-      result.targets.push_back(std::move(f));
-    }
+    result.targets = TargetFits(spec, objective.target_units(), series);
     const size_t before = at_optimum.history().size();
     jacobian = CentralJacobian(batch, best_x, bounds, spec.difference_step);
     double better_cost = result.cost;
