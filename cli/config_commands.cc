@@ -15,10 +15,27 @@ namespace {
 // The unit a key's name states (its suffix after the last known unit marker).
 std::string UnitOf(const std::string& key) {
   static const std::pair<const char*, const char*> suffixes[] = {
-      {"_mm", "mm"},       {"_deg", "deg"},       {"_kg", "kg"},        {"_m", "m"},
-      {"_s", "s"},         {"_n_per_mm", "N/mm"}, {"_n", "N"},          {"_mpa", "MPa"},
-      {"_s_per_m", "s/m"}, {"_n_m", "N m"},       {"_pct", "%"},        {"_deg_s", "N/(deg s)"},
-      {"_strain", "1"},    {"_fraction", "1"},    {"_per_deg", "N/deg"}};
+      {"_mm", "mm"},
+      {"_deg", "deg"},
+      {"_kg", "kg"},
+      {"_m", "m"},
+      {"_s", "s"},
+      {"_hz", "Hz"},
+      {"_n", "N"},
+      {"_mpa", "MPa"},
+      {"_n_m", "N m"},
+      {"_pct", "%"},
+      {"_strain", "1"},
+      {"_fraction", "1"},
+      {"_n_per_mm", "N/mm"},
+      {"_n_s_per_mm", "N s/mm"},
+      {"_s_per_m", "s/m"},
+      {"_n_per_deg", "N/deg"},
+      {"_n_s_per_deg", "N s/deg"},
+      {"_n_s2_per_deg", "N s^2/deg"},
+      {"_n_per_deg_s", "N/(deg s)"},
+      {"_deg_per_unit", "deg per unit of the column"},
+      {"_s_per_unit", "s per unit of the time column"}};
   std::string best = "";
   size_t best_len = 0;
   for (const auto& [suffix, unit] : suffixes) {
