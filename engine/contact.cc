@@ -429,13 +429,15 @@ struct Motion {
   double c[3];  // p_SoCo_S
 };
 
-// Pass 4: normals, approach rates, forces and their sums. kCylindrical selects the normal.
-template <bool kCylindrical>
+// Pass 4: normals, approach rates, forces and their sums. kCylindrical selects the normal,
+// kFriction adds the regularised Coulomb friction of the header (mu, v_eps^2 = friction_v2).
+template <bool kCylindrical, bool kFriction>
 void Forces(int m, const double* __restrict xs, const double* __restrict ys,
             const double* __restrict zs, const double* __restrict h, const double* __restrict area,
             const double* __restrict dist, const double* __restrict P, const double* __restrict Pu,
-            const double* __restrict Pv, double tolerance, double K, double damping,
-            const Motion& mo, double* __restrict depth_out, double* __restrict force_out, Sums& s) {
+            const double* __restrict Pv, double tolerance, double K, double damping, double mu,
+            double friction_v2, const Motion& mo, double* __restrict depth_out,
+            double* __restrict force_out, Sums& s) {
   const double v0 = mo.v[0], v1 = mo.v[1], v2 = mo.v[2], w0 = mo.w[0], w1 = mo.w[1], w2 = mo.w[2],
                c0 = mo.c[0], c1 = mo.c[1], c2 = mo.c[2];
   double fx = 0, fy = 0, fz = 0, mx = 0, my = 0, mz = 0, fn = 0, ar = 0, cnt = 0, sx = 0, sy = 0,
@@ -472,7 +474,16 @@ void Forces(int m, const double* __restrict xs, const double* __restrict ys,
     const double f = in ? (f_raw > 0.0 ? f_raw : 0.0) : 0.0;
     depth_out[k] = d;
     force_out[k] = f;
-    const double gx = in ? f * nx : 0.0, gy = in ? f * ny : 0.0, gz = in ? f * nz : 0.0;
+    double gx = in ? f * nx : 0.0, gy = in ? f * ny : 0.0, gz = in ? f * nz : 0.0;
+    if constexpr (kFriction) {
+      // Sliding velocity v_t = v + ḋ n (v less its normal part); friction -mu f v_t / |v_t|_eps.
+      const double tx = vx + approach * nx, ty = vy + approach * ny, tz = vz + approach * nz;
+      const double scale =
+          -mu * (in ? f : 0.0) / std::sqrt(tx * tx + ty * ty + tz * tz + friction_v2);
+      gx += scale * tx;
+      gy += scale * ty;
+      gz += scale * tz;
+    }
     fx += gx;
     fy += gy;
     fz += gz;
@@ -582,12 +593,25 @@ ContactResult EvaluateContact(const PointCloud& cloud, const PolynomialSurface& 
     }
     double *P = w.P.data() + i0, *Pu = w.P_u.data() + i0, *Pv = w.P_v.data() + i0;
     EvaluatePolynomial(surface, m, u, v, P, Pu, Pv, w.q.data() + i0, w.q_v.data() + i0);
+    const double mu = material.friction_coefficient;
+    const double v2 = material.friction_velocity_m_per_s * material.friction_velocity_m_per_s;
+    double* depth = w.depth_m.data() + i0;
+    double* force = w.force_N.data() + i0;
+    const double* area = cloud.area.data() + i0;
     if (cylindrical) {
-      Forces<true>(m, xs, ys, zs, h, cloud.area.data() + i0, dist, P, Pu, Pv, tol, K, c, motion,
-                   w.depth_m.data() + i0, w.force_N.data() + i0, sums);
+      if (mu > 0.0) {
+        Forces<true, true>(m, xs, ys, zs, h, area, dist, P, Pu, Pv, tol, K, c, mu, v2, motion,
+                           depth, force, sums);
+      } else {
+        Forces<true, false>(m, xs, ys, zs, h, area, dist, P, Pu, Pv, tol, K, c, 0.0, 0.0, motion,
+                            depth, force, sums);
+      }
+    } else if (mu > 0.0) {
+      Forces<false, true>(m, xs, ys, zs, h, area, dist, P, Pu, Pv, tol, K, c, mu, v2, motion, depth,
+                          force, sums);
     } else {
-      Forces<false>(m, xs, ys, zs, h, cloud.area.data() + i0, dist, P, Pu, Pv, tol, K, c, motion,
-                    w.depth_m.data() + i0, w.force_N.data() + i0, sums);
+      Forces<false, false>(m, xs, ys, zs, h, area, dist, P, Pu, Pv, tol, K, c, 0.0, 0.0, motion,
+                           depth, force, sums);
     }
   }
 

@@ -18,6 +18,15 @@
 // (Bei & Fregly 2004, eq. 2); c (s/m) is the Hunt-Crossley-like damping factor, so the damping
 // force vanishes with the depth and contact starts without an impulse.
 //
+// Friction (MODEL.md §5.4, optional; μ ≈ 0.04 for CoCr on UHMWPE): each point in contact also
+// receives the regularised Coulomb force
+//
+//   t_i = v_i + ḋ_i n_i                                     sliding velocity (v_i less its normal
+//   part) g_i = -μ f_i t_i / sqrt(|t_i|² + v_ε²)                  N, on C; B receives the opposite
+//
+// which is Coulomb's μ f_i against the sliding direction when |t_i| ≫ v_ε and a viscous
+// μ f_i / v_ε below it, so that it stays smooth for the integrator (docs/contact.md).
+//
 // The kernel processes the cloud in spatially compact blocks of at most 64 points, each bounded
 // by a sphere and a box along its principal axes. A block (and first the whole cloud) is skipped
 // when it cannot reach below the surface: its chart footprint misses the hull's box, its lowest
@@ -78,6 +87,8 @@ struct PointCloud {
 struct ContactMaterial {
   double foundation_modulus_N_per_m3 = 0.0;  // K = E(1-ν)/((1+ν)(1-2ν) h_layer)
   double damping_s_per_m = 0.0;              // c in f = A K d (1 + c ḋ)
+  double friction_coefficient = 0.0;         // μ >= 0 (0: frictionless)
+  double friction_velocity_m_per_s = 0.005;  // v_ε > 0, the regularisation's sliding speed
   static ContactMaterial FromLayer(double youngs_modulus_Pa, double poisson_ratio,
                                    double layer_thickness_m, double damping_s_per_m);
 };

@@ -664,10 +664,17 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
   const double damping = c.Number("implant.material.damping_s_per_m", 0.0, 1e3);
   // The polyethylene layer under each contact: the insert for the tibiofemoral pairs, the
   // patellar button for the patellofemoral one.
-  const ContactMaterial material =
+  ContactMaterial material =
       ContactMaterial::FromLayer(e_mpa * 1e6, nu, geometry.insert_thickness_m, damping);
-  const ContactMaterial button =
+  ContactMaterial button =
       ContactMaterial::FromLayer(e_mpa * 1e6, nu, geometry.patella_thickness_m, damping);
+  // Friction of the bearing couple on every articulation (MODEL.md §5.4, docs/contact.md).
+  const double mu = c.Number("implant.material.friction_coefficient", 0.0, 1.0);
+  const double v_eps = c.Number("implant.material.friction_velocity_mm_per_s", 1e-3, 1e3) * 1e-3;
+  for (ContactMaterial* mat : {&material, &button}) {
+    mat->friction_coefficient = mu;
+    mat->friction_velocity_m_per_s = v_eps;
+  }
 
   ContactPair lateral{
       "tf_lateral", kFemur, kInsert, geometry.femur_lateral, geometry.plateau_lateral, material};

@@ -148,6 +148,64 @@ TEST(Contact, DampingRaisesForceWhenApproachingLowersItWhenSeparatingNeverNegati
   EXPECT_EQ(force(+2.0), 0.0);
 }
 
+// Friction (contact.h): g_i = -mu f_i t_i / sqrt(|t_i|^2 + v_eps^2) against the sliding velocity
+// t_i. Sliding along X at speed v over the plane, every point slides at v, so the tangential
+// force is exactly -mu F_n v / sqrt(v^2 + v_eps^2) and the normal force is the frictionless one.
+TEST(Contact, FrictionOpposesSlidingWithCoulombsForceAndIsViscousBelowItsSpeed) {
+  SphereCase s;
+  ContactScratch scratch(s.cloud);
+  const ContactResult none =
+      EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B(), kZero, kZero, scratch);
+  s.material.friction_coefficient = 0.04;
+  s.material.friction_velocity_m_per_s = 0.005;
+  for (double v : {1.0, 0.005, 0.0005}) {
+    const ContactResult r = EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B(),
+                                            Eigen::Vector3d(v, 0.0, 0.0), kZero, scratch);
+    const double F = none.normal_force_N;
+    EXPECT_NEAR(r.normal_force_N, F, 1e-12 * F) << v;
+    EXPECT_NEAR(r.force_on_cloud_B.y(), F, 1e-12 * F) << v;
+    EXPECT_NEAR(r.force_on_cloud_B.x(), -0.04 * F * v / std::hypot(v, 0.005), 1e-9 * F) << v;
+    EXPECT_NEAR(r.force_on_cloud_B.z(), 0.0, 1e-9 * F) << v;
+  }
+  // At 1 m/s that is Coulomb's mu F_n to 1.3e-5; at v_eps, 1/sqrt(2) of it.
+  // Without sliding (or with mu = 0) nothing changes.
+  const ContactResult still =
+      EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B(), kZero, kZero, scratch);
+  EXPECT_TRUE(still.force_on_cloud_B.isApprox(none.force_on_cloud_B, 1e-14));
+  s.material.friction_coefficient = 0.0;
+  const ContactResult off = EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B(),
+                                            Eigen::Vector3d(1.0, 0.0, 0.0), kZero, scratch);
+  EXPECT_EQ(off.force_on_cloud_B, none.force_on_cloud_B);
+}
+
+// A sphere spinning about the plane's normal at w: the point at horizontal radius rho slides at
+// w rho along the circle, so friction gives no net force and the moment about the normal
+//   M_y = -sum_i mu f_i rho_i (w rho_i) / sqrt((w rho_i)^2 + v_eps^2),
+// summed here from the kernel's own normal forces f_i; its sign follows the spin. This is the
+// w x r part of the sliding velocity; the moment is taken about B's origin, 30 mm beside the
+// sphere, where the zero net force leaves it unchanged.
+TEST(Contact, FrictionResistsSpinAboutTheNormal) {
+  SphereCase s;
+  s.material.friction_coefficient = 0.05;
+  s.material.friction_velocity_m_per_s = 0.002;
+  const Eigen::Vector3d offset(0.03, 0.0, 0.0);
+  ContactScratch scratch(s.cloud);
+  for (double w : {2.0, -0.5}) {
+    const ContactResult r = EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B() + offset,
+                                            kZero, Eigen::Vector3d(0.0, w, 0.0), scratch);
+    double expected = 0.0;
+    for (int i = 0; i < s.cloud.size(); ++i) {
+      const double rho = std::hypot(s.cloud.x[i], s.cloud.z[i]);
+      const double f = s.cloud.y[i] < -(s.R - s.delta) ? scratch.force_N[i] : 0.0;
+      expected -= 0.05 * f * rho * (w * rho) / std::hypot(w * rho, 0.002);
+    }
+    EXPECT_LT(expected * w, 0.0);
+    EXPECT_NEAR(r.moment_on_cloud_Bo_B.y(), expected, 1e-9 * std::abs(expected)) << w;
+    EXPECT_NEAR(r.force_on_cloud_B.x(), 0.0, 1e-9 * r.normal_force_N) << w;
+    EXPECT_NEAR(r.force_on_cloud_B.z(), 0.0, 1e-9 * r.normal_force_N) << w;
+  }
+}
+
 TEST(Contact, MomentAboutAnOffsetOriginIsRCrossF) {
   SphereCase s;
   // The plane's frame sits at (0.1, 0.05, -0.2) in B; the sphere above (0.03, ., 0.01) of it.
