@@ -55,6 +55,12 @@ int RunSimulate(const SimulateOptions& o) {
     std::cerr << "genu simulate: " << e.what() << "\n";
     return kExitBadInput;
   }
+  if (model.solver.settle && !result.settle.converged) {
+    // Not quiet-able: every result of the run carries the start's imbalance.
+    std::cerr << "genu simulate: warning: the start did not settle (" << result.settle.message
+              << "); the first moments of the run carry that imbalance (MODEL.md §8). The "
+              << "outcomes settle_force_residual_N and settle_moment_residual_N_m record it.\n";
+  }
   if (!o.quiet) {
     std::cout << "genu simulate: " << RunStatusName(result.status)
               << (result.reason.empty() ? "" : " (" + result.reason + ")") << " in "

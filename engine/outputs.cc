@@ -439,6 +439,17 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
                    "registration of the force plates' laboratory frame (" + g.method +
                        "): largest horizontal residual"});
   }
+  if (model.solver.settle) {
+    // The start's equilibrium (MODEL.md §8): a run whose start did not settle goes on, and says
+    // so here, in every result and sweep file.
+    out.push_back({"settle_converged", r.settle.converged ? 1.0 : 0.0, "1",
+                   "1 when settling reached the residual tolerances, 0 when the run started from "
+                   "the best state it found"});
+    out.push_back({"settle_force_residual_N", r.settle.max_force_residual_N, "N",
+                   "largest force residual of the settled start"});
+    out.push_back({"settle_moment_residual_N_m", r.settle.max_moment_residual_N_m, "N m",
+                   "largest moment residual of the settled start"});
+  }
   out.push_back({"wall_time_s", r.wall_time_s, "s", "wall time of the run"});
   return out;
 }

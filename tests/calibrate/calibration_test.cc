@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -136,6 +137,22 @@ TEST(CalibrationFitShort, EveryStartIsFittedAndTheBestKept) {
   // Three evaluations per start leave the fit short of its optimum: the final Jacobian's
   // perturbations may do better, and the result moves to the best of them.
   ExpectResultIsTheBestEvaluated(r);
+  // Each target's reported RMS and peak errors, by hand from its two series.
+  ASSERT_FALSE(r.targets.empty());
+  for (const TargetFit& t : r.targets) {
+    ASSERT_EQ(t.measured.size(), t.simulated.size());
+    ASSERT_FALSE(t.measured.empty());
+    double sum = 0.0, peak = 0.0;
+    for (size_t i = 0; i < t.measured.size(); ++i) {
+      const double e = t.simulated[i] - t.measured[i];
+      sum += e * e;
+      peak = std::max(peak, std::abs(e));
+    }
+    EXPECT_NEAR(t.rms_error, std::sqrt(sum / static_cast<double>(t.measured.size())),
+                1e-12 * (1.0 + peak))
+        << t.name;
+    EXPECT_EQ(t.peak_error, peak) << t.name;
+  }
 }
 
 TEST(CalibrationObjective, InterpolatesOntoTheTargetAxis) {

@@ -99,23 +99,29 @@ TEST(CalibrateKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {
   const std::string spec = (dir / "calib.toml").string();
   std::ofstream(spec) << KillSpecText();
   const std::string ref = (dir / "ref.h5").string(), out = (dir / "killed.h5").string();
+  const auto begin = std::chrono::steady_clock::now();
   ASSERT_EQ(Wait(StartCalibration(spec, ref, "1")), 0);
+  const double run_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   EXPECT_FALSE(fs::exists(ref + ".journal"));
 
-  // Kill moments (ms) from the start of each rerun: before the first evaluation, within a
-  // Jacobian, later in the fit.
+  // Kill moments as fractions of the uninterrupted run's time: before the first evaluation,
+  // within a Jacobian, later in the fit. A rerun resumes and, on two threads against the
+  // reference's one, does at most twice its time's share of the work before the kill, so with
+  // the fractions summing to 0.42 every rerun is still running when its kill comes. A kill
+  // counts only when the child died of it.
   int kills = 0;
-  for (int ms : {150, 900, 1800, 2600}) {
+  for (double fraction : {0.03, 0.08, 0.13, 0.18}) {
     const pid_t pid = StartCalibration(spec, out, "2");
-    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
-    if (kill(pid, SIGKILL) == 0) ++kills;
-    Wait(pid);
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(fraction * run_ms));
+    kill(pid, SIGKILL);
+    if (Wait(pid) == -SIGKILL) ++kills;
     // The result file appears only complete.
     if (fs::exists(out)) {
       EXPECT_FALSE(ReadDoubles(out, "/calibration/cost").empty());
     }
   }
-  EXPECT_GE(kills, 3);
+  EXPECT_EQ(kills, 4) << "the uninterrupted run took " << run_ms << " ms";
   ASSERT_EQ(Wait(StartCalibration(spec, out, "2")), 0);
   EXPECT_FALSE(fs::exists(out + ".journal"));
   EXPECT_TRUE(fs::exists(dir / "killed.toml"));

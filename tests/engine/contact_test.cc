@@ -6,6 +6,10 @@
 #include <cmath>
 #include <random>
 
+#include "engine/config.h"
+#include "engine/forward.h"
+#include "engine/model_builder.h"
+
 namespace genu {
 namespace {
 
@@ -206,6 +210,26 @@ TEST(Contact, FrictionResistsSpinAboutTheNormal) {
   }
 }
 
+// The sphere turning about Z (through its centre, C's origin) at w: the point at x moves by
+// w x (p - p_Co), so its vertical speed is w x and its approach rate -w x. With damping c each
+// force is f_i = f0_i (1 - c w x_i), and the moment about Z is
+//   M_z = sum x_i f_i = -c w sum x_i^2 f0_i = -c w K pi R^5 (e^3/3 - e^4/12),  e = delta / R,
+// by the foundation integral of SphereOnPlaneForce with x^2 = R^2 (1 - cos^2 a) cos^2 b:
+// it resists the turn. Checks the w x r part of the point velocity and its sign.
+TEST(Contact, DampingUnderRotationResistsTheTurnByHand) {
+  SphereCase s;
+  s.material.damping_s_per_m = 1.0;
+  ContactScratch scratch(s.cloud);
+  const double e = s.delta / s.R;
+  const double sum_x2f0 = s.K * M_PI * std::pow(s.R, 5) * (e * e * e / 3 - e * e * e * e / 12);
+  for (double w : {1.0, -2.0}) {
+    const ContactResult r = EvaluateContact(s.cloud, s.plane, s.material, kI, s.p_BoCo_B(), kZero,
+                                            Eigen::Vector3d(0.0, 0.0, w), scratch);
+    const double expected = -1.0 * w * sum_x2f0;  // -5.20e-3 N m at w = 1 rad/s
+    EXPECT_NEAR(r.moment_on_cloud_Bo_B.z(), expected, 0.02 * std::abs(expected)) << w;
+  }
+}
+
 TEST(Contact, MomentAboutAnOffsetOriginIsRCrossF) {
   SphereCase s;
   // The plane's frame sits at (0.1, 0.05, -0.2) in B; the sphere above (0.03, ., 0.01) of it.
@@ -239,6 +263,64 @@ TEST(Contact, RotatedCloudAndSurfaceFramesGiveTheSameForceInB) {
   EXPECT_TRUE(b.force_on_cloud_B.isApprox(R * a.force_on_cloud_B, 1e-9));
   EXPECT_NEAR((b.moment_on_cloud_Bo_B - R * a.moment_on_cloud_Bo_B).norm(), 0.0,
               1e-9 * a.force_on_cloud_B.norm());
+}
+
+// As above with the sphere 30 mm beside the surface frame's origin and B's origin elsewhere,
+// so that the moment about B's origin is not zero: turning the scene by R turns it by R.
+TEST(Contact, RotatedSceneWithALeverTurnsTheMomentWithIt) {
+  SphereCase s;
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d(-1, 3, 2).normalized())).toRotationMatrix();
+  const Eigen::Vector3d p_BoSo_B(0.01, -0.02, 0.04), lever(0.03, 0.0, -0.01);
+  ContactScratch scratch(s.cloud);
+  const PolynomialSurface plane = Plane(0.05, p_BoSo_B);
+  const ContactResult a = EvaluateContact(s.cloud, plane, s.material, kI,
+                                          p_BoSo_B + lever + s.p_BoCo_B(), kZero, kZero, scratch);
+  ASSERT_GT(a.moment_on_cloud_Bo_B.norm(), 10.0);  // ~ 0.05 m x 1570 N
+  PolynomialSurface turned = Plane(0.05, R * p_BoSo_B);
+  turned.R_BS = R;
+  const ContactResult b = EvaluateContact(
+      s.cloud, turned, s.material, R, R * (p_BoSo_B + lever + s.p_BoCo_B()), kZero, kZero, scratch);
+  EXPECT_TRUE(b.force_on_cloud_B.isApprox(R * a.force_on_cloud_B, 1e-9));
+  EXPECT_TRUE(b.moment_on_cloud_Bo_B.isApprox(R * a.moment_on_cloud_Bo_B, 1e-9))
+      << b.moment_on_cloud_Bo_B.transpose() << " vs " << (R * a.moment_on_cloud_Bo_B).transpose();
+}
+
+// The articulation stage (engine/articular_contact.cc) with the sphere on the plane, the plane
+// on the insert and the sphere on the femur, both bodies turning together about ground Z at
+// 1 rad/s with the sphere 20 mm along the plane from the insert's origin: they do not move
+// relative to each other, so with damping and friction on, the force is the static one. (A
+// wrong transport of the insert's velocity to the femur's origin would add a 2 w x r approach
+// of 40 mm/s and a sliding of 2 w (R - delta).) The femur and the insert receive opposite
+// forces, and opposite moments once both are taken about one point.
+TEST(ArticularContact, BodiesMovingTogetherFeelTheStaticForceAndOppositeWrenches) {
+  SphereCase s;
+  Model model = BuildModel(Config::Defaults());
+  ContactPair pair{"test", kFemur, kInsert, s.cloud, s.plane, s.material};
+  pair.material.damping_s_per_m = 1.0;
+  pair.material.friction_coefficient = 0.05;
+  model.contacts = {pair};
+  Workspace ws(model);
+  const Eigen::Vector3d w(0.0, 0.0, 1.0), p_b(0.1, 0.05, 0.0);
+  const Eigen::Vector3d p_c = p_b + Eigen::Vector3d(0.02, s.R - s.delta, 0.0);
+  for (int b : {kInsert, kFemur}) {
+    BodyKinematics& k = ws.body[b];
+    k.R_NB.setIdentity();
+    k.p_NoBo_N = b == kInsert ? p_b : p_c;
+    k.w_NB_N = w;
+    k.v_NBo_N = w.cross(k.p_NoBo_N);
+  }
+  ComputeContacts(model, ws);
+  ContactScratch scratch(s.cloud);
+  const ContactResult still =
+      EvaluateContact(s.cloud, s.plane, pair.material, kI, p_c - p_b, kZero, kZero, scratch);
+  const Eigen::Vector3d F = ws.wrench_contact.force_N[kFemur];
+  EXPECT_TRUE(F.isApprox(still.force_on_cloud_B, 1e-9)) << F.transpose();
+  EXPECT_TRUE((F + ws.wrench_contact.force_N[kInsert]).isZero(1e-9 * F.norm()));
+  // Both moments about the insert's origin: the femur's is about its own origin.
+  const Eigen::Vector3d M_femur_about_b = ws.wrench_contact.moment_N[kFemur] + (p_c - p_b).cross(F);
+  EXPECT_TRUE((M_femur_about_b + ws.wrench_contact.moment_N[kInsert]).isZero(1e-9 * F.norm()));
+  EXPECT_TRUE(M_femur_about_b.isApprox(still.moment_on_cloud_Bo_B, 1e-9));
 }
 
 TEST(Contact, CylinderInsidePointPenetratesRadiallyByRMinusR) {

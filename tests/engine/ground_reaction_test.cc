@@ -43,6 +43,18 @@ TEST(GroundReaction, CentreOfPressureAndFreeMomentFromTheWrench) {
   EXPECT_NEAR(s.cop_N.y(), 0.0, 1e-12);
   EXPECT_NEAR(s.cop_N.z(), 0.05, 1e-12);
   EXPECT_NEAR(s.free_moment_N_m, 1.5, 1e-12);
+  // On a support plane at h = 0.03 m (a step): c = (0.12, 0.03, 0.05) m gives
+  //   c x F = (0.03*(-20) - 0.05*600, 0.05*30 - 0.12*(-20), 0.12*600 - 0.03*30)
+  //         = (-30.6, 3.9, 71.1), so M_O = (-30.6, 5.4, 71.1) N m.
+  GroundReaction step = g;
+  step.support_height_m = 0.03;
+  const double M_step[3] = {-30.6, 5.4, 71.1};
+  for (int a = 0; a < 3; ++a) step.moment_N_m[a] = Constant(M_step[a]);
+  const GroundReaction::Sample t = step.At(0.5);
+  EXPECT_NEAR(t.cop_N.x(), 0.12, 1e-12);
+  EXPECT_NEAR(t.cop_N.y(), 0.03, 1e-12);
+  EXPECT_NEAR(t.cop_N.z(), 0.05, 1e-12);
+  EXPECT_NEAR(t.free_moment_N_m, 1.5, 1e-12);
   // Below the threshold there is no CoP.
   g.force_N[1] = Constant(10.0);
   EXPECT_FALSE(g.At(0.5).contact);
@@ -154,6 +166,30 @@ TEST_P(RegisteredTrial, CentreOfPressureLiesUnderTheModelsFoot) {
 
 INSTANTIATE_TEST_SUITE_P(JW, RegisteredTrial,
                          ::testing::Values("jw_2legsquat1.toml", "jw_ngait_og3.toml"));
+
+// The hip closure (docs/ground_up_loads.md) at the squat's quiet start, at rest: the thigh's
+// tracked momentum rate is only its weight, so the closure's force less the knee's is the
+// femur's and patella's weight, (m_femur + m_patella) 9.81 N upward, by hand from the model's
+// masses (within 2 N: the desired flexion's acceleration there is small but not zero).
+TEST(GroundReaction, HipClosureCarriesTheThighsWeightAboveTheKneesLoad) {
+  if (!std::filesystem::exists(SharedData() + "/gc4-jw/trials/2legsquat1/ground_reaction.csv")) {
+    GTEST_SKIP() << "no ground reaction data under " << SharedData() << " (set GENU_SHARED_DATA)";
+  }
+  Config c = Config::Defaults();
+  c.MergeFile(std::string(GENU_SOURCE_DIR) + "/data/validation/jw_2legsquat1.toml");
+  const Model model = BuildModel(c);
+  ASSERT_EQ(model.load, ActivityLoad::kGroundReaction);
+  Workspace ws(model);
+  ws.q = model.q_initial;
+  ws.u.setZero();
+  ws.time_s = 0.0;
+  Forward(model, ws);
+  const double weight = (model.bodies[kFemur].mass_kg + model.bodies[kPatella].mass_kg) * 9.81;
+  const Eigen::Vector3d excess = ws.hip_closure_force_N - ws.knee_load_ground_up.force_N;
+  EXPECT_NEAR(excess.y(), weight, 2.0);
+  EXPECT_NEAR(excess.x(), 0.0, 2.0);
+  EXPECT_NEAR(excess.z(), 0.0, 2.0);
+}
 
 TEST(GroundReaction, BadInputNamesTheKeyAndTheRule) {
   const std::string grf = SharedData() + "/gc4-jw/trials/2legsquat1/ground_reaction.csv";

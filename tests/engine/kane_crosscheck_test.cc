@@ -544,6 +544,47 @@ TEST(Dynamics, ConservativeSystemConservesEnergy) {
           .c_str());
 }
 
+// Every integrator against a reference solution: the conservative system of the test above over
+// 0.2 s from the same start, with a step cap (50 ms) far above what the error control picks, so
+// that the control alone keeps the solution accurate. The reference is Dormand-Prince at
+// rtol 1e-12. Each method must converge to it as its tolerance tightens: at rtol 1e-4 within
+// 2e-2 rad or m on every coordinate, and at 1e-6 at least ten times closer. A dead error
+// estimate (every step accepted) takes 50 ms steps whatever the tolerance and fails both.
+TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
+  auto run = [](IntegratorKind kind, double rtol, IntegratorStats& stats) {
+    Model model = FullModel(/*foot_moves=*/false);
+    model.gravity_N = Eigen::Vector3d(0.0, 9.81, 0.0);
+    model.solver.integrator = kind;
+    model.solver.relative_tolerance = rtol;
+    model.solver.absolute_tolerance = 1e-2 * rtol;
+    model.solver.absolute_tolerance_speed = rtol;
+    model.solver.max_step_s = 0.05;
+    Workspace ws(model);
+    ws.u << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
+    ws.quadriceps_force_N = 100.0;
+    Forward(model, ws);
+    IntegratorState state;
+    for (int k = 1; k <= 20; ++k) {
+      EXPECT_EQ(Integrate(model, ws, 0.01 * k, state, stats), StepStatus::kOk);
+    }
+    return ws.q;
+  };
+  IntegratorStats reference_stats;
+  const VectorQ reference = run(IntegratorKind::kDormandPrince45, 1e-12, reference_stats);
+  for (IntegratorKind kind : {IntegratorKind::kDormandPrince45, IntegratorKind::kRosenbrock2}) {
+    double error[2];
+    for (int i = 0; i < 2; ++i) {
+      IntegratorStats stats;
+      const double rtol = i == 0 ? 1e-4 : 1e-6;
+      error[i] = (run(kind, rtol, stats) - reference).cwiseAbs().maxCoeff();
+      std::printf("integrator %d at rtol %.0e: max error %.3e after %ld steps (%ld rejected)\n",
+                  static_cast<int>(kind), rtol, error[i], stats.steps, stats.rejected);
+    }
+    EXPECT_LT(error[0], 2e-2) << static_cast<int>(kind);
+    EXPECT_LT(error[1], 0.1 * error[0]) << static_cast<int>(kind);
+  }
+}
+
 Eigen::Vector3d Vee(const Eigen::Matrix3d& A) {
   return 0.5 * Eigen::Vector3d(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));
 }

@@ -29,6 +29,14 @@ TEST(Ligament, ToeRegionIsQuadraticByHand) {
   EXPECT_NEAR(BlankevoortTension(b, 0.041, 0.0), 20.833333333, 1e-8);
 }
 
+TEST(Ligament, ToeRegionReachesTwiceTheReferenceStrainByHand) {
+  const BlankevoortBundle b = TestBundle();
+  // e = 0.045, between e1 = 0.03 and 2 e1 = 0.06, still toe: L - L0 = 1.8 mm,
+  // F = 1e5 * (1.8e-3)^2 / (4 * 0.03 * 0.04) = 67.5 N (the linear branch would give
+  // 1e5 * (0.0418 - 0.0412) = 60 N there).
+  EXPECT_NEAR(BlankevoortTension(b, 0.0418, 0.0), 67.5, 1e-8);
+}
+
 TEST(Ligament, LinearRegionByHand) {
   const BlankevoortBundle b = TestBundle();
   // e = 0.1: L = 44 mm; F = 1e5 * (0.044 - 1.03 * 0.040) = 1e5 * 0.0028 = 280 N.

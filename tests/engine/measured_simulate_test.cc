@@ -5,14 +5,18 @@
 // message when the shared data folder is absent (set GENU_SHARED_DATA to point elsewhere).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <tuple>
 
 #include "engine/config.h"
 #include "engine/model_builder.h"
 #include "engine/simulate.h"
 #include "engine/time_series.h"
+#include "engine/trial_table.h"
 
 namespace genu {
 namespace {
@@ -138,6 +142,80 @@ TEST(GroundUpSquat, KneeFlexionMomentMatchesTheInverseSolution) {
   // The top-down ground force is written beside the measured one.
   EXPECT_TRUE(r.Find("ground_force_y_N") && r.Find("grf_measured_y_N"));
 }
+
+// System level: JW's calibrated model against the instrumented implant's measured forces of
+// its two calibration trials (knee_forces.csv, the 4th Grand Challenge's eTibia), RMS over the
+// run's output samples in body weights (66.7 kg x 9.81 m/s^2), and the total's peak. The
+// bounds are what the model meets today with a margin (docs/validation.md has the numbers),
+// so that a regression in the loading, the contact or the calibration fails here; tighten them
+// as the model improves.
+struct TelemetryBounds {
+  const char* run_file;
+  const char* trial;
+  double total_bw, medial_bw, lateral_bw, peak_ratio_low, peak_ratio_high;
+};
+
+class JwTelemetry : public ::testing::TestWithParam<TelemetryBounds> {};
+
+TEST_P(JwTelemetry, TibiofemoralForcesStayWithinTheirCalibratedErrors) {
+  const TelemetryBounds& b = GetParam();
+  const std::string measured = SharedData() + "/gc4-jw/trials/" + b.trial + "/knee_forces.csv";
+  if (!std::filesystem::exists(measured)) {
+    GTEST_SKIP() << "no telemetry at " << measured << " (set GENU_SHARED_DATA)";
+  }
+  Config c = Config::Defaults();
+  c.MergeFile(std::string(GENU_SOURCE_DIR) + "/data/validation/" + b.run_file);
+  const Model model = BuildModel(c);
+  const SimulationResult r = Simulate(model);
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.reason;
+  const TrialTable table = ReadTrialTable(measured);
+  const std::vector<double>& t = table.TimeColumn("time_s", "knee_forces.csv");
+  const double bw = 66.7 * 9.81;
+  auto at = [&](const std::vector<double>& y, double time) -> double {
+    const size_t k = std::upper_bound(t.begin(), t.end(), time) - t.begin();
+    if (k == 0 || k >= t.size()) return NAN;
+    const double w = (time - t[k - 1]) / (t[k] - t[k - 1]);
+    return (1 - w) * y[k - 1] + w * y[k];
+  };
+  const Channel* time = r.Find("trial_time_s");
+  ASSERT_TRUE(time);
+  double peak_model = 0.0, peak_measured = 0.0;
+  for (auto [channel, column, bound] :
+       {std::tuple{"tf_total_force_N", "total_N", b.total_bw},
+        std::tuple{"tf_medial_force_N", "medial_N", b.medial_bw},
+        std::tuple{"tf_lateral_force_N", "lateral_N", b.lateral_bw}}) {
+    const Channel* ch = r.Find(channel);
+    ASSERT_TRUE(ch) << channel;
+    const std::vector<double>& y = table.Column(column, "knee_forces.csv");
+    double sum2 = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < ch->values.size(); ++i) {
+      const double m = at(y, time->values[i]);
+      if (!std::isfinite(m)) continue;
+      sum2 += (ch->values[i] - m) * (ch->values[i] - m);
+      ++n;
+      if (std::string(channel) == "tf_total_force_N") {
+        peak_model = std::max(peak_model, ch->values[i]);
+        peak_measured = std::max(peak_measured, m);
+      }
+    }
+    ASSERT_GT(n, 20);
+    const double rms_bw = std::sqrt(sum2 / n) / bw;
+    RecordProperty(std::string(channel) + "_rms_bw", std::to_string(rms_bw));
+    EXPECT_LT(rms_bw, bound) << channel;
+  }
+  const double ratio = peak_model / peak_measured;
+  std::printf("peak model %.1f N, measured %.1f N\n", peak_model, peak_measured);
+  EXPECT_GT(ratio, b.peak_ratio_low);
+  EXPECT_LT(ratio, b.peak_ratio_high);
+}
+
+INSTANTIATE_TEST_SUITE_P(Calibration, JwTelemetry,
+                         ::testing::Values(TelemetryBounds{"jw_2legsquat1.toml", "2legsquat1", 0.30, 0.25, 0.22, 1.1,
+                                      1.35},
+                      TelemetryBounds{"jw_ngait_og3.toml", "ngait_og3", 0.25, 0.36, 0.42, 0.85,
+                                      1.05}),
+    [](const auto& info) { return std::string(info.param.trial); });
 
 }  // namespace
 }  // namespace genu

@@ -32,6 +32,22 @@ TEST(ModelBuilder, ZeroHeightPlacementPutsEveryArticulationJustInContact) {
   EXPECT_NEAR(m.q_initial[kKneeFlexion], 0.0, 1e-12);
 }
 
+// The wiring of the contact law and the body weight from the configuration, by hand from the
+// embedded defaults (data/implants/pcr.toml, data/subjects): UHMWPE E = 463 MPa, nu = 0.46, a
+// 10 mm insert and a 9 mm button give K = E (1 - nu) / ((1 + nu)(1 - 2 nu) h); the reference
+// subject's 79.5 kg weighs 79.5 x 9.81 N (MODEL.md's body weight, the unit of every *_bw).
+TEST(ModelBuilder, ContactModulusAndBodyWeightComeFromTheConfigurationByHand) {
+  const Model& m = DefaultModel();
+  const double E = 463e6, nu = 0.46;
+  const double per_thickness = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));  // N/m^2
+  ASSERT_EQ(m.contacts.size(), 3u);
+  EXPECT_NEAR(m.contacts[0].material.foundation_modulus_N_per_m3, per_thickness / 0.010, 1e3);
+  EXPECT_NEAR(m.contacts[1].material.foundation_modulus_N_per_m3, per_thickness / 0.010, 1e3);
+  EXPECT_NEAR(m.contacts[2].material.foundation_modulus_N_per_m3, per_thickness / 0.009, 1e3);
+  EXPECT_NEAR(m.body_weight_N, 79.5 * 9.81, 1e-9);
+  EXPECT_EQ(m.contacts[0].material.friction_coefficient, 0.0);  // frictionless by default
+}
+
 TEST(ModelBuilder, SlackLengthsReproduceTheReferencePoseStrains) {
   const Config c = Config::Defaults();
   const Model& m = DefaultModel();
@@ -269,21 +285,26 @@ TEST(Settle, SettlesABendThatStartsAt90Degrees) {
   EXPECT_GT(ws.quadriceps_force_N, 1000.0);
 }
 
-TEST(Settle, ReachesTheSpecResidualsAndTheReactionsBalanceTheWeight) {
+// The settled state, evaluated afresh in a new workspace by the equations of motion, has every
+// generalised force within MODEL.md §8's 5 N and 0.5 N m (flexion included: the settled F_Q
+// holds it). This checks the equilibrium itself, not settle's own bookkeeping: a settle that
+// stopped early or reported the residuals of another state fails here.
+TEST(Settle, TheSettledStateIsInEquilibriumWhenEvaluatedAfresh) {
   const Model& m = DefaultModel();
   Workspace ws(m);
   ASSERT_TRUE(ExpectSettled(m, ws).converged);
   EXPECT_GT(ws.quadriceps_force_N, 0.0);
-  // In equilibrium the ground carries the weight of every body (N), to the residuals' size.
-  ComputeReactions(m, ws);
-  double weight = 0.0;
-  for (int b = 0; b < kNumBodies; ++b) weight += m.bodies[b].mass_kg * 9.81;
-  EXPECT_NEAR(ws.ground_force_N.y(), weight, 0.02 * weight);
-  // The hip carries the pelvis: its weight plus the muscles pulling it down.
-  EXPECT_GT(ws.hip_force_on_pelvis_N.y(), 0.9 * m.bodies[kPelvis].mass_kg * 9.81);
-  // The tray pushes the insert up with about the tibiofemoral contact force.
-  const Eigen::Vector3d tf = ws.contact[0].force_on_cloud_B + ws.contact[1].force_on_cloud_B;
-  EXPECT_NEAR(ws.tray_force_on_insert_N.norm(), tf.norm(), 0.02 * tf.norm() + 1.0);
+  Workspace fresh(m);
+  fresh.q = ws.q;
+  fresh.u.setZero();
+  fresh.time_s = 0.0;
+  fresh.quadriceps_force_N = ws.quadriceps_force_N;
+  Forward(m, fresh);
+  const VectorQ r = fresh.qfrc_applied - fresh.qfrc_bias;
+  for (int i = 0; i < kNq; ++i) {
+    const bool rotation = i <= kKneeRotation || (i >= kPfFlexion && i <= kPfSpin);
+    EXPECT_LT(std::abs(r[i]), rotation ? 0.5 : 5.0) << CoordinateName(i);
+  }
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <set>
 
 #include "engine/config.h"
+#include "engine/forward.h"
 #include "engine/model_builder.h"
+#include "engine/settle.h"
 #include "engine/simulate.h"
 
 namespace genu {
@@ -53,12 +55,35 @@ TEST(Outcomes, DerivedFromChannelsByHand) {
   EXPECT_EQ(r.OutcomeValue("paradoxical_anterior_sliding_lateral_mm"), 0.0);
   EXPECT_EQ(r.OutcomeValue("paradoxical_anterior_sliding_medial_mm"), 0.5);
   EXPECT_NEAR(r.OutcomeValue("peak_quadriceps_force_n"), 1100.0, 1e-12);
-  EXPECT_NEAR(r.OutcomeValue("peak_quadriceps_force_bw"), 1100.0 / m.body_weight_N, 1e-12);
+  // The reference subject's 79.5 kg at 9.81 m/s^2 (data/subjects), by hand.
+  EXPECT_NEAR(r.OutcomeValue("peak_quadriceps_force_bw"), 1100.0 / (79.5 * 9.81), 1e-12);
   EXPECT_EQ(r.OutcomeValue("peak_quadriceps_flexion_deg"), 90.0);  // the last sample
   EXPECT_EQ(r.OutcomeValue("peak_tibiofemoral_force_n"), 2000.0);
   EXPECT_EQ(r.OutcomeValue("peak_tibiofemoral_flexion_deg"), 70.0);
   EXPECT_EQ(r.OutcomeValue("wall_time_s"), 1.25);
   EXPECT_TRUE(std::isnan(r.OutcomeValue("no_such_outcome")));
+}
+
+// The channels in body weights at a settled, loaded state: each is its newton channel over the
+// reference subject's 79.5 kg x 9.81 m/s^2, by hand.
+TEST(Channels, BodyWeightChannelsAreTheirNewtonsOverTheSubjectsWeight) {
+  const Model& m = DefaultModel();
+  Workspace ws(m);
+  ASSERT_TRUE(Settle(m, ws).converged);
+  Forward(m, ws);
+  ComputeReactions(m, ws);
+  std::vector<Channel> channels = DeclareChannels(m);
+  RecordSample(m, ws, channels);
+  auto value = [&](const std::string& name) -> double {
+    for (const Channel& c : channels) {
+      if (c.name == name) return c.values.at(0);
+    }
+    ADD_FAILURE() << "no channel " << name;
+    return NAN;
+  };
+  const double newtons = value("tf_total_force_N");
+  ASSERT_GT(newtons, 100.0);
+  EXPECT_NEAR(value("tf_total_force_BW"), newtons / (79.5 * 9.81), 1e-12 * newtons);
 }
 
 TEST(Channels, EveryNameIsUniqueAndCarriesUnits) {

@@ -61,20 +61,26 @@ TEST(SweepKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {
   const std::string spec = (dir / "kill.toml").string();
   std::ofstream(spec) << kSpec;
   const std::string ref = (dir / "ref.h5").string(), out = (dir / "killed.h5").string();
+  const auto begin = std::chrono::steady_clock::now();
   ASSERT_EQ(Wait(StartSweep(spec, ref)), 0);
+  const double run_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
 
-  // Kill moments (ms) spread over a run, including very early and mid-checkpoint ones.
+  // Kill moments as fractions of the uninterrupted run, very early to mid-run. Each rerun
+  // resumes, and does at most as much work as its time before the kill, so with the fractions
+  // summing to 0.8 every rerun is still running when its kill comes. A kill counts only when
+  // the child died of it (a child that had finished would exit 0).
   int kills = 0;
-  for (int ms : {40, 300, 900, 1500, 2600}) {
+  for (double fraction : {0.02, 0.08, 0.15, 0.25, 0.3}) {
     const pid_t pid = StartSweep(spec, out);
-    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
-    if (kill(pid, SIGKILL) == 0) ++kills;
-    Wait(pid);
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(fraction * run_ms));
+    kill(pid, SIGKILL);
+    if (Wait(pid) == -SIGKILL) ++kills;
     if (fs::exists(out)) {
-      EXPECT_NO_THROW(ReadSweepFile(out)) << "unreadable after a kill at " << ms << " ms";
+      EXPECT_NO_THROW(ReadSweepFile(out)) << "unreadable after a kill at " << fraction;
     }
   }
-  EXPECT_GE(kills, 3);
+  EXPECT_EQ(kills, 5) << "the uninterrupted run took " << run_ms << " ms";
   ASSERT_EQ(Wait(StartSweep(spec, out)), 0);
   EXPECT_FALSE(fs::exists(out + ".journal"));
 
@@ -98,11 +104,17 @@ TEST(SweepKill, SigintFinishesCleanlyAndSaysHowToResume) {
   const std::string spec = (dir / "kill.toml").string();
   std::ofstream(spec) << kSpec;
   const std::string out = (dir / "int.h5").string();
+  // Interrupted at a third of an uninterrupted run's time, so that it is mid-run.
+  const std::string ref = (dir / "ref.h5").string();
+  const auto begin = std::chrono::steady_clock::now();
+  ASSERT_EQ(Wait(StartSweep(spec, ref)), 0);
+  const double run_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   const pid_t pid = StartSweep(spec, out);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(run_ms / 3));
   kill(pid, SIGINT);
   const int rc = Wait(pid);
-  EXPECT_TRUE(rc == 130 || rc == 0) << rc;  // 0 when it had already finished
+  EXPECT_EQ(rc, 130) << "the uninterrupted run took " << run_ms << " ms";
   EXPECT_FALSE(fs::exists(out + ".journal"));
   const SweepContents c = ReadSweepFile(out);
   ASSERT_EQ(c.status_code.size(), 9u);
