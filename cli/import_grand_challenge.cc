@@ -16,6 +16,7 @@ namespace {
 struct ImportGrandChallengeOptions {
   std::string dir, out_dir, subject_file;
   bool relative_paths = false;
+  double patellar_ligament_mm = 50.0;
   GrandChallengeOptions subject;
 };
 
@@ -31,6 +32,10 @@ std::string Command(const ImportGrandChallengeOptions& o) {
     c << " --body-mass-kg " << o.subject.body_mass_kg;
   }
   if (o.subject.height_m != defaults.height_m) c << " --height-m " << o.subject.height_m;
+  if (o.subject.name != defaults.name) c << " --name " << o.subject.name;
+  if (o.patellar_ligament_mm != 1e3 * defaults.patellar_ligament_length_m) {
+    c << " --patellar-ligament-mm " << o.patellar_ligament_mm;
+  }
   return c.str();
 }
 
@@ -40,6 +45,7 @@ int ImportGrandChallengeCommand(ImportGrandChallengeOptions o) {
                  "--subject-file FILE\n";
     return kExitBadInput;
   }
+  o.subject.patellar_ligament_length_m = 1e-3 * o.patellar_ligament_mm;
   o.subject.command = Command(o);
   if (o.relative_paths) {
     o.subject.paths_relative_to =
@@ -101,6 +107,11 @@ void RegisterImportGrandChallenge(CLI::App& app) {
       ->check(CLI::Range(20.0, 300.0));
   cmd->add_option("--height-m", o->subject.height_m, "height (default JW's 1.68 m)")
       ->check(CLI::Range(1.0, 2.5));
+  cmd->add_option("--name", o->subject.name, "the subject's name (default \"jw\")");
+  cmd->add_option("--patellar-ligament-mm", o->patellar_ligament_mm,
+                  "the patellar ligament's length at the reference pose, which places the "
+                  "patella (default JW's 50 mm)")
+      ->check(CLI::Range(20.0, 80.0));
   cmd->footer(
       "Example:\n  genu import-grand-challenge ../shared/data/gc4-jw -o jw/ && genu check "
       "jw/run.toml\n  genu import-grand-challenge ../shared/data/gc4-jw --subject-file "

@@ -21,7 +21,6 @@ constexpr double kReferenceHeight_m = 1.70;  // data/subjects/reference.toml
 // Winter 2009 (Biomechanics and Motor Control of Human Movement, table 4.1) segment lengths as
 // fractions of height, as the reference subject uses them (docs/reference_subject.md).
 constexpr double kThighFraction = 0.245, kShankFraction = 0.246;
-constexpr double kPatellarLigamentLength_m = 0.050;  // reference pose target (docs/jw_subject.md)
 
 std::string Num(double v, int decimals = 2) {
   char buf[64];
@@ -101,7 +100,7 @@ const char* kReferenceBundles[] = {"mpml", "patellar_lateral", "patellar_medial"
 // are checked under `dir` and written under `written_dir` (the same folder, perhaps named
 // relative to the output file).
 std::string ImplantToml(const std::string& dir, const std::string& written_dir,
-                        double patella_si_mm) {
+                        double patella_si_mm, double patellar_ligament_mm) {
   const std::filesystem::path d(dir);
   const std::filesystem::path w(written_dir);
   const auto stl = [&](const char* file) {
@@ -127,8 +126,12 @@ std::string ImplantToml(const std::string& dir, const std::string& written_dir,
        "-90.0\nangle_end_deg = 25.0\nhalf_width_mm = 18.0\nfit_degree = 10\n"
        "fit_tolerance_mm = 0.1\nfit_max_residual_mm = 0.5\n"
     << "\n[implant.patella]\nstl_file = " << stl("implant/contact/patellar_button.stl")
-    << "\nreference_si_mm = " << Num(patella_si_mm, 1)
-    << "     # a 50 mm patellar ligament at the reference pose\n"
+    << "\nreference_si_mm = " << Num(patella_si_mm, 1) << "     # a "
+    << Num(patellar_ligament_mm, 0) << " mm patellar ligament at the reference pose\n"
+    << "\n# The bearing couple's friction: cobalt-chromium on UHMWPE, lubricated, at MODEL.md "
+       "5.4's value\n# (optional there, mu ~ 0.04). Under the ground-up loading the knee alone "
+       "holds the femur's\n# secondary motions, which a frictionless bearing leaves almost "
+       "undamped (docs/contact.md).\n[implant.material]\nfriction_coefficient = 0.04\n"
     << "\n# The placement is in the geometry: the meshes and landmarks share the CT's "
        "orientation.\n"
     << "[implant.placement]\ntibial_slope_deg = 0.0\ntibial_varus_deg = 0.0\n"
@@ -172,7 +175,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   const double scale = options.height_m / kReferenceHeight_m;
 
   // The implant first (its frames are the bodies' frames), with a provisional patella height.
-  std::string implant_toml = ImplantToml(dir, dir, 20.0);
+  std::string implant_toml = ImplantToml(dir, dir, 20.0, 1e3 * options.patellar_ligament_length_m);
   out.implant = BuildJwImplant(implant_toml);
   const PcrImplantGeometry& g = out.implant.geometry;
 
@@ -231,11 +234,12 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   Eigen::Vector3d p_FoPo_F;
   for (int it = 0; it < 30; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (ligament_length(mid, &p_FoPo_F) < kPatellarLigamentLength_m ? lo : hi) = mid;
+    (ligament_length(mid, &p_FoPo_F) < options.patellar_ligament_length_m ? lo : hi) = mid;
   }
   const double patella_si_m = 0.5 * (lo + hi);
   out.patellar_ligament_length_m = ligament_length(patella_si_m, &out.p_FoPo_F);
-  out.implant_toml = ImplantToml(dir, written_dir, patella_si_m / kMm);
+  out.implant_toml =
+      ImplantToml(dir, written_dir, patella_si_m / kMm, 1e3 * options.patellar_ligament_length_m);
 
   // Anatomical checks at the reference pose (rotations identity at full extension).
   for (const ImportedBundle& b : out.bundles) {
@@ -266,7 +270,8 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
        "frames); everything\n# else: the reference subject scaled by height "
     << Num(options.height_m) << " / " << Num(kReferenceHeight_m) << " = " << Num(scale, 4)
     << ". docs/jw_subject.md has every choice.\n";
-  s << "[subject]\nname = \"jw\"\nbody_mass_kg = " << Num(options.body_mass_kg, 1)
+  s << "[subject]\nname = \"" << options.name
+    << "\"\nbody_mass_kg = " << Num(options.body_mass_kg, 1)
     << "\nheight_m = " << Num(options.height_m) << "\n";
   const Eigen::Vector3d hip(0.0, kThighFraction * options.height_m, 0.0);
   const Eigen::Vector3d ankle(0.0, -(kShankFraction * options.height_m - out.p_ToFo_T.y()), 0.0);

@@ -23,8 +23,12 @@
 namespace genu {
 
 struct GrandChallengeOptions {
+  std::string name = "jw";     // subject.name of the written subject
   double body_mass_kg = 66.7;  // JW (shared/data/README.md)
   double height_m = 1.68;
+  // The patellar ligament's length at the reference pose, which places the patella (the data
+  // set's patella landmarks give its shape, not its height): JW's 50 mm, docs/jw_subject.md.
+  double patellar_ligament_length_m = 0.050;
   // "" writes the data set's STL files (and the folder named in the headers) as absolute paths;
   // a folder writes them relative to it: the folder of the written files, so that they work
   // wherever the data set sits at the same place relative to them (a relative path in a

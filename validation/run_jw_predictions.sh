@@ -13,6 +13,7 @@ OUT=out/validation/predictions
 BW=654.327  # 66.7 kg x 9.81 m/s^2, the subject's body weight as genu computes it
 mkdir -p "$OUT"
 header=--header
+completed=""
 : > "$OUT/predictions.md"
 for trial in chairrise1 stairupf1 ngait_og5 ngait_tm_fast1 mtpgait3 bouncy7; do
   status=0
@@ -20,6 +21,8 @@ for trial in chairrise1 stairupf1 ngait_og5 ngait_tm_fast1 mtpgait3 bouncy7; do
     --set solver.output_interval_s=0.005 > "$OUT/$trial.log" 2>&1 || status=$?
   if [ "$status" -ne 0 ]; then
     echo "$trial: genu simulate exited $status ($(head -n 1 "$OUT/$trial.log"))" >&2
+  else
+    completed="$completed $trial"
   fi
   if [ -f "$OUT/$trial.h5" ] && build/genu report "$OUT/$trial.h5" -o "$OUT/${trial}_report" \
       > /dev/null 2>&1; then
@@ -28,9 +31,9 @@ for trial in chairrise1 stairupf1 ngait_og5 ngait_tm_fast1 mtpgait3 bouncy7; do
     header=
   fi
 done
-# The six predicted totals over activity % in one plot (gnuplot).
+# The completed runs' predicted totals over activity % in one plot (gnuplot).
 plot=""
-for trial in chairrise1 stairupf1 ngait_og5 ngait_tm_fast1 mtpgait3 bouncy7; do
+for trial in $completed; do
   f="$OUT/${trial}_tf_prediction.csv"
   [ -f "$f" ] && plot="$plot${plot:+, }'$f' u 2:6 w l lw 2 t '$trial'"
 done

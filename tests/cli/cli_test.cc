@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "results/run_file.h"
+#include "tests/shared_data.h"
 
 #include <array>
 #include <cstdint>
@@ -406,7 +407,7 @@ namespace {
 
 // genu import-osim on the DM model of the 6th Grand Challenge (shared data), end to end.
 TEST(CliImportOsim, WritesSubjectImplantRunFileAndListsWhatItDoesNotRepresent) {
-  const std::string model = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc6-dm/DM.osim";
+  const std::string model = genu::test::SharedData() + "/gc6-dm/DM.osim";
   if (std::FILE* f = std::fopen(model.c_str(), "r")) {
     std::fclose(f);
   } else {
@@ -431,7 +432,7 @@ TEST(CliImportOsim, WritesSubjectImplantRunFileAndListsWhatItDoesNotRepresent) {
 }
 
 TEST(CliImportOsim, MatchWrappedStrainKeepsTheWrappedPathsStrain) {
-  const std::string model = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc6-dm/DM.osim";
+  const std::string model = genu::test::SharedData() + "/gc6-dm/DM.osim";
   if (std::FILE* f = std::fopen(model.c_str(), "r")) {
     std::fclose(f);
   } else {
@@ -462,7 +463,7 @@ TEST(CliImportOsim, MissingOrMalformedModelIsBadInput) {
 
 // genu import-grand-challenge on subject JW of the 4th Grand Challenge (shared data), end to end.
 TEST(CliImportGrandChallenge, WritesSubjectImplantAndARunFileThatChecks) {
-  const std::string data = std::string(GENU_SOURCE_DIR) + "/../shared/data/gc4-jw";
+  const std::string data = genu::test::SharedData() + "/gc4-jw";
   if (std::FILE* f = std::fopen((data + "/landmarks/tibia_ligaments.pp").c_str(), "r")) {
     std::fclose(f);
   } else {

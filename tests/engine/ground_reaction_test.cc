@@ -15,14 +15,12 @@
 #include "engine/forward.h"
 #include "engine/model_builder.h"
 #include "engine/workspace.h"
+#include "tests/shared_data.h"
 
 namespace genu {
 namespace {
 
-std::string SharedData() {
-  if (const char* env = std::getenv("GENU_SHARED_DATA")) return env;
-  return std::string(GENU_SOURCE_DIR) + "/../shared/data";
-}
+using test::SharedData;
 
 CubicSpline Constant(double v) { return CubicSpline({0.0, 1.0, 2.0}, {v, v, v}); }
 

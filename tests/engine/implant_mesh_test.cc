@@ -14,6 +14,7 @@
 #include "engine/contact.h"
 #include "engine/model_builder.h"
 #include "engine/stl.h"
+#include "tests/shared_data.h"
 
 namespace genu {
 namespace {
@@ -366,10 +367,7 @@ TEST(ImplantMesh, WrongFileAxesAreRefusedWithTheRule) {
 // The Grand Challenge JW implant (../shared/data/gc4-jw).
 
 std::string JwDir() {
-  const char* env = std::getenv("GENU_SHARED_DATA");
-  const std::filesystem::path root =
-      env ? std::filesystem::path(env)
-          : std::filesystem::path(GENU_SOURCE_DIR) / ".." / "shared" / "data";
+  const std::filesystem::path root(test::SharedData());
   const std::filesystem::path dir = root / "gc4-jw";
   return std::filesystem::exists(dir / "implant" / "contact") ? dir.lexically_normal().string()
                                                               : "";

@@ -17,14 +17,12 @@
 #include "engine/simulate.h"
 #include "engine/time_series.h"
 #include "engine/trial_table.h"
+#include "tests/shared_data.h"
 
 namespace genu {
 namespace {
 
-std::string SharedData() {
-  if (const char* env = std::getenv("GENU_SHARED_DATA")) return env;
-  return std::string(GENU_SOURCE_DIR) + "/../shared/data";
-}
+using test::SharedData;
 
 TEST(MeasuredMotion, SquatTracksTheMeasuredFlexionWithinThreeDegrees) {
   const std::string trial = SharedData() + "/gc4-jw/trials/2legsquat1/kinematics_right_leg.csv";
@@ -211,11 +209,11 @@ TEST_P(JwTelemetry, TibiofemoralForcesStayWithinTheirCalibratedErrors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Calibration, JwTelemetry,
-                         ::testing::Values(TelemetryBounds{"jw_2legsquat1.toml", "2legsquat1", 0.30, 0.25, 0.22, 1.1,
-                                      1.35},
-                      TelemetryBounds{"jw_ngait_og3.toml", "ngait_og3", 0.25, 0.36, 0.42, 0.85,
-                                      1.05}),
-    [](const auto& info) { return std::string(info.param.trial); });
+                         ::testing::Values(TelemetryBounds{"jw_2legsquat1.toml", "2legsquat1", 0.30,
+                                                           0.25, 0.22, 1.1, 1.35},
+                                           TelemetryBounds{"jw_ngait_og3.toml", "ngait_og3", 0.25,
+                                                           0.36, 0.42, 0.85, 1.05}),
+                         [](const auto& info) { return std::string(info.param.trial); });
 
 }  // namespace
 }  // namespace genu

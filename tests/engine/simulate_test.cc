@@ -190,9 +190,25 @@ TEST(DeepKneeBend, GuardEndsARunWithAStatusAndAReason) {
   const SimulationResult& r =
       Dkb({"activity.controller.kp_n_per_deg=0", "activity.controller.kd_n_s_per_deg=0",
            "activity.controller.kacc_n_s2_per_deg=0"});
-  EXPECT_NE(r.status, RunStatus::kCompleted);
-  EXPECT_FALSE(r.reason.empty());
+  EXPECT_EQ(r.status, RunStatus::kFlexionError) << r.reason;
+  EXPECT_NE(r.reason.find("flexion error"), std::string::npos) << r.reason;
   EXPECT_EQ(r.OutcomeValue("status"), 1.0);
+}
+
+// The other guards, each tripped by its own limit: the tibiofemoral contact sinks ~0.1 mm
+// into the insert in the bend, past a 0.01 mm penetration limit at once; the bend takes over
+// a second of wall time, past a 0.1 s limit. Each run ends with its status, a reason that
+// names the guard, and the results up to there.
+TEST(DeepKneeBend, PenetrationAndWallTimeGuardsEndARunWithTheirStatus) {
+  const SimulationResult& deep = Dkb({"solver.guards.max_penetration_mm=0.01"});
+  EXPECT_EQ(deep.status, RunStatus::kPenetration) << deep.reason;
+  EXPECT_NE(deep.reason.find("penetration"), std::string::npos) << deep.reason;
+  EXPECT_EQ(deep.OutcomeValue("status"), 1.0);
+  const SimulationResult& slow = Dkb({"solver.guards.max_wall_time_s=0.1"});
+  EXPECT_EQ(slow.status, RunStatus::kWallTime) << slow.reason;
+  EXPECT_NE(slow.reason.find("wall time"), std::string::npos) << slow.reason;
+  ASSERT_NE(slow.Find("time_s"), nullptr);
+  EXPECT_FALSE(slow.Find("time_s")->values.empty());
 }
 
 }  // namespace

@@ -22,16 +22,14 @@
 #include "engine/kinematics.h"
 #include "engine/model_builder.h"
 #include "engine/workspace.h"
+#include "tests/shared_data.h"
 
 namespace genu {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string DataDir() {
-  if (const char* env = std::getenv("GENU_DATA_DIR")) return env;
-  return std::string(GENU_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return test::SharedData(); }
 std::string DmModel() { return DataDir() + "/gc6-dm/DM.osim"; }
 
 bool PythonWithNumpy() {
@@ -100,9 +98,9 @@ const DmFixture& Dm(bool match_wrapped_strain = false) {
   return strains;
 }
 
-#define SKIP_WITHOUT_DM()                                                                    \
-  if (!fs::exists(DmModel())) {                                                              \
-    GTEST_SKIP() << DmModel() << " is absent (set GENU_DATA_DIR to the shared data folder)"; \
+#define SKIP_WITHOUT_DM()                                                                       \
+  if (!fs::exists(DmModel())) {                                                                 \
+    GTEST_SKIP() << DmModel() << " is absent (set GENU_SHARED_DATA to the shared data folder)"; \
   }
 
 TEST(OsimImport, LigamentLengthsAtTheDefaultPoseMatchTheIndependentReference) {
