@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -29,7 +30,8 @@ CommandResult Shell(const std::string& command_line) {
   std::array<char, 4096> buffer;
   while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
   const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
+  // A command killed by a signal reads as minus the signal, never as an exit code.
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), out};
 }
 
 CommandResult Genu(const std::string& args) { return Shell(std::string(GENU_BINARY) + " " + args); }
@@ -327,6 +329,55 @@ std::string WithoutNotes(const std::string& text) {
   std::istringstream in(text);
   while (std::getline(in, line)) out += line.substr(0, line.find("  #")) + "\n";
   return out;
+}
+
+// A run that a guard ends exits 1 (abnormal), says why, and still writes its results: the
+// outcomes of the file give its status.
+TEST(Cli, AGuardedRunExitsOneAndKeepsWhatItComputed) {
+  const std::string out = "/tmp/genu_cli_test_guarded.h5";
+  std::remove(out.c_str());
+  const CommandResult r =
+      Genu("simulate -q -o " + out + " --set solver.guards.max_wall_time_s=0.1");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const CommandResult o = Genu("outcomes --json " + out);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("\"status\": \"wall_time\""), std::string::npos) << o.output;
+}
+
+// genu report end to end: two result files give the overlaid plots, the channels' CSV and an
+// index; a file that is not a genu result is bad input, named.
+TEST(Cli, ReportWritesPlotsCsvAndIndexAndRefusesAForeignFile) {
+  const std::string a = "/tmp/genu_cli_report_a.h5", b = "/tmp/genu_cli_report_b.h5";
+  const std::string dir = "/tmp/genu_cli_report";
+  std::filesystem::remove_all(dir);
+  const std::string shortrun =
+      " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 --set activity.blend_s=0.2";
+  ASSERT_EQ(Genu("simulate -q -o " + a + shortrun).exit_code, 0);
+  ASSERT_EQ(Genu("simulate -q -o " + b + shortrun + " --set implant.placement.tibial_slope_deg=3")
+                .exit_code,
+            0);
+  const CommandResult r = Genu("report " + a + " " + b + " -o " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/index.html"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/channels_0.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/channels_1.csv"));
+  int plots = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    plots += e.path().extension() == ".png" ? 1 : 0;
+  }
+  EXPECT_GT(plots, 3);
+  // The CSV holds the run's values: its first data row starts at time 0.
+  std::ifstream csv(dir + "/channels_0.csv");
+  std::string header, first;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  EXPECT_EQ(header.rfind("time_s", 0), 0u) << header;
+  EXPECT_EQ(first.rfind("0", 0), 0u) << first;
+  const std::string foreign = "/tmp/genu_cli_report_foreign.h5";
+  { std::ofstream(foreign) << "not an HDF5 file\n"; }
+  const CommandResult bad = Genu("report " + foreign + " -o " + dir + "_bad");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find(foreign), std::string::npos) << bad.output;
 }
 
 TEST(Cli, ConfigRoundTripsLosslesslyThroughTheResultFile) {
