@@ -258,8 +258,10 @@ TEST(KaneCrossCheck, ReducedKneeMatchesSympyKanesMethod) {
     const double e_f = VectorError(f_genu, f_ref, M_ref);
     worst_M = std::max(worst_M, e_M);
     worst_f = std::max(worst_f, e_f);
-    EXPECT_LT(e_M, 1e-9) << "state " << k << "\ngenu\n" << M_genu << "\nsympy\n" << M_ref;
-    EXPECT_LT(e_f, 1e-9) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
+    // Round-off is ~1e-14 (docs/dynamics.md); 1e-12 leaves two orders for other compilers and
+    // catches an inertia rotated the wrong way (2.4e-10 in the audit's mutation).
+    EXPECT_LT(e_M, 1e-12) << "state " << k << "\ngenu\n" << M_genu << "\nsympy\n" << M_ref;
+    EXPECT_LT(e_f, 1e-12) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
                          << f_ref.transpose();
   }
   RecordProperty("worst_mass_matrix_rel", Json(worst_M));

@@ -163,8 +163,8 @@ void ExpectConverged(const SimulationResult& a, const SimulationResult& b, doubl
 }
 
 // Convergence is checked on the whole default bend to 120 deg, its stop included: halving the
-// tolerance or the step moves the peaks by < 0.2 % and the condylar AP by < 0.05 mm
-// (docs/deep_knee_bend.md §5).
+// tolerance or the step must move the peaks by < 1 % and the condylar AP by < 0.1 mm (the
+// requirement). Measured: 0.01-0.09 % and 0.026-0.039 mm (docs/deep_knee_bend.md §5).
 TEST(DeepKneeBend, HalvingTheToleranceChangesPeaksBelowOnePercent) {
   ExpectConverged(Dkb(), Dkb({"solver.relative_tolerance=5e-5", "solver.absolute_tolerance=5e-7"}),
                   0.01, 0.1);
