@@ -4,8 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "results/run_file.h"
 
 namespace genu::h5 {
 namespace {
@@ -43,7 +47,39 @@ TEST(H5, MissingFileErrorNamesThePath) {
   }
 }
 
-TEST(H5, LibraryVersionIsAtLeast110) { EXPECT_EQ(LibraryVersion().rfind("1.", 0), 0u); }
+TEST(H5, LibraryVersionIsAtLeast110) {
+  // "major.minor.release": at least 1.10.
+  int major = 0, minor = 0;
+  char dot = 0;
+  std::istringstream(LibraryVersion()) >> major >> dot >> minor;
+  EXPECT_TRUE(major > 1 || (major == 1 && minor >= 10)) << LibraryVersion();
+}
+
+// A file that is not HDF5, and an HDF5 file without genu's /runs group, are refused by name.
+TEST(H5, ForeignFilesAreRefusedByName) {
+  const std::string text = TempPath("genu_h5_foreign.h5");
+  std::ofstream(text) << "not an HDF5 file\n";
+  try {
+    genu::ListRuns(text);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+  const std::string other = TempPath("genu_h5_other.h5");
+  {
+    Handle file = OpenFile(other, Mode::kCreate);
+    Handle group = OpenGroup(file.id(), "measurements", true);
+  }
+  try {
+    genu::ListRuns(other);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(other + ": not a genu result file"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(text);
+  std::filesystem::remove(other);
+}
 
 }  // namespace
 }  // namespace genu::h5
