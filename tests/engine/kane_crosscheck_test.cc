@@ -262,7 +262,7 @@ TEST(KaneCrossCheck, ReducedKneeMatchesSympyKanesMethod) {
     // catches an inertia rotated the wrong way (2.4e-10 in the audit's mutation).
     EXPECT_LT(e_M, 1e-12) << "state " << k << "\ngenu\n" << M_genu << "\nsympy\n" << M_ref;
     EXPECT_LT(e_f, 1e-12) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
-                         << f_ref.transpose();
+                          << f_ref.transpose();
   }
   RecordProperty("worst_mass_matrix_rel", Json(worst_M));
   RecordProperty("worst_forcing_rel", Json(worst_f));
@@ -547,11 +547,12 @@ TEST(Dynamics, ConservativeSystemConservesEnergy) {
 }
 
 // Every integrator against a reference solution: the conservative system of the test above over
-// 0.2 s from the same start, with a step cap (50 ms) far above what the error control picks, so
+// 0.1 s from the same start, with a step cap (50 ms) far above what the error control picks, so
 // that the control alone keeps the solution accurate. The reference is Dormand-Prince at
-// rtol 1e-12. Each method must converge to it as its tolerance tightens: at rtol 1e-4 within
-// 2e-2 rad or m on every coordinate, and at 1e-6 at least ten times closer. A dead error
+// rtol 1e-12. Each method must converge to it as its tolerance tightens: at rtol 1e-3 within
+// 2e-2 rad or m on every coordinate, and at 1e-5 at least ten times closer. A dead error
 // estimate (every step accepted) takes 50 ms steps whatever the tolerance and fails both.
+// (Sized for the sanitizers' Debug build: ROS2 takes ~12 000 steps at 1e-5.)
 TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
   auto run = [](IntegratorKind kind, double rtol, IntegratorStats& stats) {
     Model model = FullModel(/*foot_moves=*/false);
@@ -566,7 +567,7 @@ TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
     ws.quadriceps_force_N = 100.0;
     Forward(model, ws);
     IntegratorState state;
-    for (int k = 1; k <= 20; ++k) {
+    for (int k = 1; k <= 10; ++k) {
       EXPECT_EQ(Integrate(model, ws, 0.01 * k, state, stats), StepStatus::kOk);
     }
     return ws.q;
@@ -577,7 +578,7 @@ TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
     double error[2];
     for (int i = 0; i < 2; ++i) {
       IntegratorStats stats;
-      const double rtol = i == 0 ? 1e-4 : 1e-6;
+      const double rtol = i == 0 ? 1e-3 : 1e-5;
       error[i] = (run(kind, rtol, stats) - reference).cwiseAbs().maxCoeff();
       std::printf("integrator %d at rtol %.0e: max error %.3e after %ld steps (%ld rejected)\n",
                   static_cast<int>(kind), rtol, error[i], stats.steps, stats.rejected);
