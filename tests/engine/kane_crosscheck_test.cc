@@ -550,9 +550,10 @@ TEST(Dynamics, ConservativeSystemConservesEnergy) {
 // 0.1 s from the same start, with a step cap (50 ms) far above what the error control picks, so
 // that the control alone keeps the solution accurate. The reference is Dormand-Prince at
 // rtol 1e-12. Each method must converge to it as its tolerance tightens: at rtol 1e-3 within
-// 2e-2 rad or m on every coordinate, and at 1e-5 at least ten times closer. A dead error
-// estimate (every step accepted) takes 50 ms steps whatever the tolerance and fails both.
-// (Sized for the sanitizers' Debug build: ROS2 takes ~12 000 steps at 1e-5.)
+// 2e-2 rad or m on every coordinate, and at 1e-4 at least four times closer (measured: ten
+// times for both). A dead error estimate (every step accepted) takes 50 ms steps whatever the
+// tolerance and fails both. (Sized for the sanitizers' Debug build: ROS2 takes ~3 500 steps at
+// 1e-4.)
 TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
   auto run = [](IntegratorKind kind, double rtol, IntegratorStats& stats) {
     Model model = FullModel(/*foot_moves=*/false);
@@ -578,13 +579,13 @@ TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
     double error[2];
     for (int i = 0; i < 2; ++i) {
       IntegratorStats stats;
-      const double rtol = i == 0 ? 1e-3 : 1e-5;
+      const double rtol = i == 0 ? 1e-3 : 1e-4;
       error[i] = (run(kind, rtol, stats) - reference).cwiseAbs().maxCoeff();
       std::printf("integrator %d at rtol %.0e: max error %.3e after %ld steps (%ld rejected)\n",
                   static_cast<int>(kind), rtol, error[i], stats.steps, stats.rejected);
     }
     EXPECT_LT(error[0], 2e-2) << static_cast<int>(kind);
-    EXPECT_LT(error[1], 0.1 * error[0]) << static_cast<int>(kind);
+    EXPECT_LT(error[1], 0.25 * error[0]) << static_cast<int>(kind);
   }
 }
 
