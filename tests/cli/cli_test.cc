@@ -380,6 +380,54 @@ TEST(Cli, ReportWritesPlotsCsvAndIndexAndRefusesAForeignFile) {
   EXPECT_NE(bad.output.find(foreign), std::string::npos) << bad.output;
 }
 
+// genu sweep --shard I/N and genu merge end to end: two shards of a four-variant sweep, merged,
+// hold the same outcomes as the sweep run whole (wall times aside); a file that is not a sweep
+// file is bad input, named.
+TEST(Cli, ShardsMergeIntoTheWholeSweep) {
+  const std::string dir = "/tmp/genu_cli_merge";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/sweep.toml") << R"([sweep]
+name = "merge"
+design = "full_factorial"
+output = "outcomes"
+[sweep.set]
+"activity.end_flexion_deg" = 6.0
+"activity.duration_s" = 0.15
+"activity.blend_s" = 0.05
+"activity.controller.kd_n_s_per_deg" = 0.8
+"activity.controller.kacc_n_s2_per_deg" = 0.005
+[sweep.factors."implant.placement.tibial_slope_deg"]
+values = [2.0, 6.0]
+[sweep.factors."implant.placement.femoral_rotation_deg"]
+values = [-3.0, 3.0]
+)";
+  const std::string spec = dir + "/sweep.toml";
+  ASSERT_EQ(Genu("sweep -q " + spec + " -o " + dir + "/whole.h5").exit_code, 0);
+  ASSERT_EQ(Genu("sweep -q " + spec + " --shard 0/2 -o " + dir + "/p0.h5").exit_code, 0);
+  ASSERT_EQ(Genu("sweep -q " + spec + " --shard 1/2 -o " + dir + "/p1.h5").exit_code, 0);
+  const CommandResult m =
+      Genu("merge " + dir + "/p0.h5 " + dir + "/p1.h5 -o " + dir + "/merged.h5");
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  auto table = [&](const std::string& file) {
+    // The outcome table without its wall-time column: one line per variant.
+    const CommandResult o = Genu("outcomes " + dir + "/" + file);
+    EXPECT_EQ(o.exit_code, 0) << o.output;
+    std::istringstream in(o.output);
+    std::string line, kept;
+    while (std::getline(in, line)) {
+      if (line.find("wall_time") == std::string::npos) kept += line + "\n";
+    }
+    return kept;
+  };
+  const std::string whole = table("whole.h5"), merged = table("merged.h5");
+  EXPECT_FALSE(whole.empty());
+  EXPECT_EQ(merged, whole);
+  const CommandResult bad = Genu("merge " + spec + " -o " + dir + "/bad.h5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find(spec), std::string::npos) << bad.output;
+}
+
 TEST(Cli, ConfigRoundTripsLosslesslyThroughTheResultFile) {
   const std::string sets =
       " --set activity.end_flexion_deg=8 --set activity.duration_s=0.4 --set "
