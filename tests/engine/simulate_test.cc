@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "engine/config.h"
 #include "engine/model_builder.h"
@@ -183,6 +184,72 @@ TEST(DeepKneeBend, DoublingCloudDensityChangesPeakTibiofemoralForceBelowTwoPerce
   const double x = a.OutcomeValue("peak_tibiofemoral_force_n");
   const double y = b.OutcomeValue("peak_tibiofemoral_force_n");
   EXPECT_LT(std::abs(x - y), 0.02 * x) << x << " vs " << y;
+}
+
+// Similarity at system level (MODEL.md §11's units): double the body mass and every parameter
+// that makes a force (ligament and contact stiffness, the co-contraction polynomials, the
+// controller gains, the settle's force and moment tolerances) and the equations of motion are
+// the same divided by two. So the run's motion is the same, every force doubles and every
+// force in body weights stays. A force term that does not scale with its parameters (a
+// constant in newtons, a body weight taken from the wrong mass) breaks it.
+TEST(DeepKneeBend, TwiceTheMassAndTheForcesGivesTheSameMotionAndTwiceTheForces) {
+  auto num = [](double v) {
+    std::ostringstream out;
+    out.precision(17);
+    out << v;
+    return out.str();
+  };
+  auto bend = [&](double k) {
+    Config c = Config::Defaults();
+    c.Set("activity.end_flexion_deg=40");
+    c.Set("activity.duration_s=1.5");
+    c.Set("activity.blend_s=0.4");
+    if (k != 1.0) {
+      std::vector<std::string> keys;
+      for (const auto& [key, entry] : c.entries()) {
+        if (key.rfind("subject.ligaments.", 0) == 0 && key.size() > 19 &&
+            key.compare(key.size() - 18, 18, "stiffness_n_per_mm") == 0) {
+          keys.push_back(key);
+        }
+      }
+      EXPECT_GT(keys.size(), 10u);
+      for (const std::string& key : keys) c.Set(key + "=" + num(k * c.Number(key)));
+      for (const char* key :
+           {"subject.body_mass_kg", "implant.material.youngs_modulus_mpa",
+            "activity.controller.kp_n_per_deg", "activity.controller.ki_n_per_deg_s",
+            "activity.controller.kd_n_s_per_deg", "activity.controller.kacc_n_s2_per_deg",
+            "solver.settle_force_tolerance_n", "solver.settle_moment_tolerance_n_m"}) {
+        c.Set(std::string(key) + "=" + num(k * c.Number(key)));
+      }
+      for (const char* key : {"activity.hamstrings_poly_n", "activity.gastrocnemius_poly_n"}) {
+        std::string list = "[";
+        for (double v : c.Numbers(key)) list += num(k * v) + ",";
+        list.back() = ']';
+        c.Set(std::string(key) + "=" + list);
+      }
+    }
+    return Simulate(BuildModel(c));
+  };
+  const SimulationResult a = bend(1.0), b = bend(2.0);
+  ASSERT_EQ(a.status, RunStatus::kCompleted) << a.reason;
+  ASSERT_EQ(b.status, RunStatus::kCompleted) << b.reason;
+  for (auto [name, factor] : {std::pair{"flexion_deg", 1.0},
+                              {"lateral_ap_mm", 1.0},
+                              {"patella_flexion_deg", 1.0},
+                              {"tf_total_force_N", 2.0},
+                              {"quadriceps_force_N", 2.0},
+                              {"patellofemoral_force_N", 2.0},
+                              {"tf_total_force_BW", 1.0}}) {
+    const std::vector<double>& x = Values(a, name);
+    const std::vector<double>& y = Values(b, name);
+    ASSERT_EQ(x.size(), y.size()) << name;
+    double peak = 0.0, worst = 0.0;
+    for (size_t i = 0; i < x.size(); ++i) {
+      peak = std::max(peak, std::abs(x[i]));
+      worst = std::max(worst, std::abs(factor * x[i] - y[i]));
+    }
+    EXPECT_LT(worst, 1e-6 * peak + 1e-9) << name << ": peak " << peak;
+  }
 }
 
 TEST(DeepKneeBend, GuardEndsARunWithAStatusAndAReason) {
