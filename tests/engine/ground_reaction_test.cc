@@ -189,6 +189,37 @@ TEST(GroundReaction, HipClosureCarriesTheThighsWeightAboveTheKneesLoad) {
   EXPECT_NEAR(excess.z(), 0.0, 2.0);
 }
 
+// The same on the default model at rest with a constant 600 N vertical ground reaction under
+// its foot (no data needed): the default bend starts at rest, so its desired flexion
+// acceleration is zero, and the closure's force less the knee's is exactly the thigh's weight.
+TEST(GroundReaction, HipClosureOnTheDefaultModelIsTheThighsWeightAboveTheKnee) {
+  Model model = BuildModel(Config::Defaults());
+  model.load = ActivityLoad::kGroundReaction;
+  model.posture.hip = true;
+  model.hip_spring = HipSpring{};
+  const double F[3] = {0.0, 600.0, 0.0}, M[3] = {0.0, 0.0, 600.0 * 0.05};  // CoP 50 mm ahead
+  for (int a = 0; a < 3; ++a) {
+    model.ground_reaction.force_N[a] = Constant(F[a]);
+    model.ground_reaction.moment_N_m[a] = Constant(M[a]);
+  }
+  Workspace ws(model);
+  ws.q = model.q_initial;
+  ws.u.setZero();
+  // The bend's shank follows the flexion, so the bottom-up sum reads the shank's acceleration
+  // from qacc (zero at rest); measured activities, the only ones loaded from the ground, have a
+  // shank whose motion is prescribed in time.
+  ws.qacc.setZero();
+  ws.time_s = 0.0;
+  Forward(model, ws);
+  const double weight = (model.bodies[kFemur].mass_kg + model.bodies[kPatella].mass_kg) * 9.81;
+  const Eigen::Vector3d excess = ws.hip_closure_force_N - ws.knee_load_ground_up.force_N;
+  ASSERT_TRUE(ws.knee_load_ground_up.force_N.allFinite()) << ws.knee_load_ground_up.force_N;
+  ASSERT_TRUE(ws.hip_closure_force_N.allFinite()) << ws.hip_closure_force_N;
+  EXPECT_NEAR(excess.y(), weight, 1e-9 * weight);
+  EXPECT_NEAR(excess.x(), 0.0, 1e-9 * weight);
+  EXPECT_NEAR(excess.z(), 0.0, 1e-9 * weight);
+}
+
 TEST(GroundReaction, BadInputNamesTheKeyAndTheRule) {
   const std::string grf = SharedData() + "/gc4-jw/trials/2legsquat1/ground_reaction.csv";
   if (!std::filesystem::exists(grf)) GTEST_SKIP() << "no " << grf;
