@@ -5,6 +5,7 @@
 
 #include "results/run_file.h"
 #include "tests/shared_data.h"
+#include "tests/short_bend.h"
 
 #include <array>
 #include <cstdint>
@@ -35,6 +36,10 @@ CommandResult Shell(const std::string& command_line) {
 }
 
 CommandResult Genu(const std::string& args) { return Shell(std::string(GENU_BINARY) + " " + args); }
+
+// A short bend (0 -> 10 deg in 0.6 s) for the tests that need a result file.
+const std::string kShortRun =
+    " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 --set activity.blend_s=0.2";
 
 TEST(Cli, VersionPrintsVersionAndCommit) {
   const CommandResult r = Genu("--version");
@@ -284,9 +289,7 @@ TEST(Cli, ConfigPrintsKeysOfANonDefaultTemplate) {
 // A short run written to HDF5, read back by genu and by h5py.
 TEST(Cli, ShortSimulationRoundTripsThroughHdf5) {
   const std::string out = "/tmp/genu_cli_test_short.h5";
-  const CommandResult r = Genu("simulate -q -o " + out +
-                               " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 "
-                               "--set activity.blend_s=0.2");
+  const CommandResult r = Genu("simulate -q -o " + out + kShortRun);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const CommandResult o = Genu("outcomes --json " + out);
   EXPECT_EQ(o.exit_code, 0) << o.output;
@@ -350,10 +353,8 @@ TEST(Cli, ReportWritesPlotsCsvAndIndexAndRefusesAForeignFile) {
   const std::string a = "/tmp/genu_cli_report_a.h5", b = "/tmp/genu_cli_report_b.h5";
   const std::string dir = "/tmp/genu_cli_report";
   std::filesystem::remove_all(dir);
-  const std::string shortrun =
-      " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 --set activity.blend_s=0.2";
-  ASSERT_EQ(Genu("simulate -q -o " + a + shortrun).exit_code, 0);
-  ASSERT_EQ(Genu("simulate -q -o " + b + shortrun + " --set implant.placement.tibial_slope_deg=3")
+  ASSERT_EQ(Genu("simulate -q -o " + a + kShortRun).exit_code, 0);
+  ASSERT_EQ(Genu("simulate -q -o " + b + kShortRun + " --set implant.placement.tibial_slope_deg=3")
                 .exit_code,
             0);
   const CommandResult r = Genu("report " + a + " " + b + " -o " + dir);
@@ -391,13 +392,7 @@ TEST(Cli, ShardsMergeIntoTheWholeSweep) {
 name = "merge"
 design = "full_factorial"
 output = "outcomes"
-[sweep.set]
-"activity.end_flexion_deg" = 6.0
-"activity.duration_s" = 0.15
-"activity.blend_s" = 0.05
-"activity.controller.kd_n_s_per_deg" = 0.8
-"activity.controller.kacc_n_s2_per_deg" = 0.005
-[sweep.factors."implant.placement.tibial_slope_deg"]
+)" << genu::test::kShortBendSweepSet << R"([sweep.factors."implant.placement.tibial_slope_deg"]
 values = [2.0, 6.0]
 [sweep.factors."implant.placement.femoral_rotation_deg"]
 values = [-3.0, 3.0]

@@ -28,7 +28,7 @@ genu_test(engine_tests
 genu_test(simulate_tests SOURCES simulate_test.cc LIBS genu_engine LABELS physics)
 
 # A short measured-motion run on the shared Grand Challenge data (skips without them).
-genu_test(measured_simulate_tests SOURCES measured_simulate_test.cc LIBS genu_engine LABELS physics)
+genu_test(measured_simulate_tests SOURCES measured_simulate_test.cc LIBS genu_calibrate LABELS physics)
 
 # The inverse solution on the whole model: settled states and a forward bend fed back through it
 # (minutes under the sanitizers, so not in the unit binary).

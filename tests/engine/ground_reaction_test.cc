@@ -165,6 +165,27 @@ TEST_P(RegisteredTrial, CentreOfPressureLiesUnderTheModelsFoot) {
 INSTANTIATE_TEST_SUITE_P(JW, RegisteredTrial,
                          ::testing::Values("jw_2legsquat1.toml", "jw_ngait_og3.toml"));
 
+// The hip closure at rest at the start: its force less the knee's bottom-up force is the
+// femur's and patella's weight, (m_femur + m_patella) 9.81 N upward, within tolerance_N.
+// qacc starts at zero: a flexion-driven model's shank follows the flexion, and the bottom-up
+// sum reads its acceleration from qacc (measured activities, the only ones loaded from the
+// ground, prescribe the shank in time).
+void ExpectHipClosureIsTheThighsWeight(const Model& model, double tolerance_N) {
+  Workspace ws(model);
+  ws.q = model.q_initial;
+  ws.u.setZero();
+  ws.qacc.setZero();
+  ws.time_s = 0.0;
+  Forward(model, ws);
+  ASSERT_TRUE(ws.knee_load_ground_up.force_N.allFinite()) << ws.knee_load_ground_up.force_N;
+  ASSERT_TRUE(ws.hip_closure_force_N.allFinite()) << ws.hip_closure_force_N;
+  const double weight = (model.bodies[kFemur].mass_kg + model.bodies[kPatella].mass_kg) * 9.81;
+  const Eigen::Vector3d excess = ws.hip_closure_force_N - ws.knee_load_ground_up.force_N;
+  EXPECT_NEAR(excess.y(), weight, tolerance_N);
+  EXPECT_NEAR(excess.x(), 0.0, tolerance_N);
+  EXPECT_NEAR(excess.z(), 0.0, tolerance_N);
+}
+
 // The hip closure (docs/ground_up_loads.md) at the squat's quiet start, at rest: the thigh's
 // tracked momentum rate is only its weight, so the closure's force less the knee's is the
 // femur's and patella's weight, (m_femur + m_patella) 9.81 N upward, by hand from the model's
@@ -177,16 +198,7 @@ TEST(GroundReaction, HipClosureCarriesTheThighsWeightAboveTheKneesLoad) {
   c.MergeFile(std::string(GENU_SOURCE_DIR) + "/data/validation/jw_2legsquat1.toml");
   const Model model = BuildModel(c);
   ASSERT_EQ(model.load, ActivityLoad::kGroundReaction);
-  Workspace ws(model);
-  ws.q = model.q_initial;
-  ws.u.setZero();
-  ws.time_s = 0.0;
-  Forward(model, ws);
-  const double weight = (model.bodies[kFemur].mass_kg + model.bodies[kPatella].mass_kg) * 9.81;
-  const Eigen::Vector3d excess = ws.hip_closure_force_N - ws.knee_load_ground_up.force_N;
-  EXPECT_NEAR(excess.y(), weight, 2.0);
-  EXPECT_NEAR(excess.x(), 0.0, 2.0);
-  EXPECT_NEAR(excess.z(), 0.0, 2.0);
+  ExpectHipClosureIsTheThighsWeight(model, 2.0);
 }
 
 // The same on the default model at rest with a constant 600 N vertical ground reaction under
@@ -202,22 +214,8 @@ TEST(GroundReaction, HipClosureOnTheDefaultModelIsTheThighsWeightAboveTheKnee) {
     model.ground_reaction.force_N[a] = Constant(F[a]);
     model.ground_reaction.moment_N_m[a] = Constant(M[a]);
   }
-  Workspace ws(model);
-  ws.q = model.q_initial;
-  ws.u.setZero();
-  // The bend's shank follows the flexion, so the bottom-up sum reads the shank's acceleration
-  // from qacc (zero at rest); measured activities, the only ones loaded from the ground, have a
-  // shank whose motion is prescribed in time.
-  ws.qacc.setZero();
-  ws.time_s = 0.0;
-  Forward(model, ws);
   const double weight = (model.bodies[kFemur].mass_kg + model.bodies[kPatella].mass_kg) * 9.81;
-  const Eigen::Vector3d excess = ws.hip_closure_force_N - ws.knee_load_ground_up.force_N;
-  ASSERT_TRUE(ws.knee_load_ground_up.force_N.allFinite()) << ws.knee_load_ground_up.force_N;
-  ASSERT_TRUE(ws.hip_closure_force_N.allFinite()) << ws.hip_closure_force_N;
-  EXPECT_NEAR(excess.y(), weight, 1e-9 * weight);
-  EXPECT_NEAR(excess.x(), 0.0, 1e-9 * weight);
-  EXPECT_NEAR(excess.z(), 0.0, 1e-9 * weight);
+  ExpectHipClosureIsTheThighsWeight(model, 1e-9 * weight);
 }
 
 TEST(GroundReaction, BadInputNamesTheKeyAndTheRule) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <tuple>
 
+#include "calibrate/objective.h"
 #include "engine/config.h"
 #include "engine/model_builder.h"
 #include "engine/simulate.h"
@@ -169,12 +170,6 @@ TEST_P(JwTelemetry, TibiofemoralForcesStayWithinTheirCalibratedErrors) {
   const TrialTable table = ReadTrialTable(measured);
   const std::vector<double>& t = table.TimeColumn("time_s", "knee_forces.csv");
   const double bw = 66.7 * 9.81;
-  auto at = [&](const std::vector<double>& y, double time) -> double {
-    const size_t k = std::upper_bound(t.begin(), t.end(), time) - t.begin();
-    if (k == 0 || k >= t.size()) return NAN;
-    const double w = (time - t[k - 1]) / (t[k] - t[k - 1]);
-    return (1 - w) * y[k - 1] + w * y[k];
-  };
   const Channel* time = r.Find("trial_time_s");
   ASSERT_TRUE(time);
   double peak_model = 0.0, peak_measured = 0.0;
@@ -188,7 +183,7 @@ TEST_P(JwTelemetry, TibiofemoralForcesStayWithinTheirCalibratedErrors) {
     double sum2 = 0.0;
     int n = 0;
     for (size_t i = 0; i < ch->values.size(); ++i) {
-      const double m = at(y, time->values[i]);
+      const double m = InterpolateAt(t, y, time->values[i]);
       if (!std::isfinite(m)) continue;
       sum2 += (ch->values[i] - m) * (ch->values[i] - m);
       ++n;

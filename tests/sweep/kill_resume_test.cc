@@ -15,23 +15,18 @@
 
 #include "sweep/record.h"
 #include "sweep/sweep_file.h"
+#include "tests/short_bend.h"
 
 namespace genu {
 namespace {
 
-constexpr const char* kSpec = R"(
+const std::string kSpec = std::string(R"(
 [sweep]
 name = "kill"
 design = "full_factorial"
 output = "outcomes"
-[sweep.set]
-"activity.end_flexion_deg" = 6.0
-"activity.duration_s" = 0.15
-"activity.blend_s" = 0.05
-# A bend this fast tracks with light gains (the default ones are for the 4.5 s bend).
-"activity.controller.kd_n_s_per_deg" = 0.8
-"activity.controller.kacc_n_s2_per_deg" = 0.005
-[sweep.factors."implant.placement.tibial_slope_deg"]
+)") + test::kShortBendSweepSet +
+                          R"([sweep.factors."implant.placement.tibial_slope_deg"]
 values = [2.0, 4.0, 6.0]
 [sweep.factors."implant.placement.femoral_rotation_deg"]
 values = [-3.0, 0.0, 3.0]
@@ -53,6 +48,14 @@ int Wait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
 
+// An uninterrupted sweep: its exit code, and its wall time in ms (the kills are timed from it).
+int TimedRun(const std::string& spec, const std::string& out, double& ms) {
+  const auto begin = std::chrono::steady_clock::now();
+  const int rc = Wait(StartSweep(spec, out));
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  return rc;
+}
+
 TEST(SweepKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "genu_sweep_kill";
@@ -61,10 +64,8 @@ TEST(SweepKill, KilledAtSeveralMomentsThenResumedEqualsAnUninterruptedRun) {
   const std::string spec = (dir / "kill.toml").string();
   std::ofstream(spec) << kSpec;
   const std::string ref = (dir / "ref.h5").string(), out = (dir / "killed.h5").string();
-  const auto begin = std::chrono::steady_clock::now();
-  ASSERT_EQ(Wait(StartSweep(spec, ref)), 0);
-  const double run_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  double run_ms = 0.0;
+  ASSERT_EQ(TimedRun(spec, ref, run_ms), 0);
 
   // Kill moments as fractions of the uninterrupted run, very early to mid-run. Each rerun
   // resumes, and does at most as much work as its time before the kill, so with the fractions
@@ -106,10 +107,8 @@ TEST(SweepKill, SigintFinishesCleanlyAndSaysHowToResume) {
   const std::string out = (dir / "int.h5").string();
   // Interrupted at a third of an uninterrupted run's time, so that it is mid-run.
   const std::string ref = (dir / "ref.h5").string();
-  const auto begin = std::chrono::steady_clock::now();
-  ASSERT_EQ(Wait(StartSweep(spec, ref)), 0);
-  const double run_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  double run_ms = 0.0;
+  ASSERT_EQ(TimedRun(spec, ref, run_ms), 0);
   const pid_t pid = StartSweep(spec, out);
   std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(run_ms / 3));
   kill(pid, SIGINT);

@@ -8,11 +8,12 @@
 #include <string>
 
 #include "sweep/sweep_file.h"
+#include "tests/short_bend.h"
 
 namespace genu {
 namespace {
 
-constexpr const char* kSpec = R"(
+const std::string kSpec = std::string(R"(
 [sweep]
 name = "mpi"
 design = "latin_hypercube"
@@ -20,14 +21,8 @@ samples = 6
 seed = 11
 output = "channels"
 channel_points = 21
-[sweep.set]
-"activity.end_flexion_deg" = 6.0
-"activity.duration_s" = 0.15
-"activity.blend_s" = 0.05
-# A bend this fast tracks with light gains (the default ones are for the 4.5 s bend).
-"activity.controller.kd_n_s_per_deg" = 0.8
-"activity.controller.kacc_n_s2_per_deg" = 0.005
-[sweep.factors."implant.placement.tibial_slope_deg"]
+)") + test::kShortBendSweepSet +
+                          R"([sweep.factors."implant.placement.tibial_slope_deg"]
 range = [0.0, 8.0]
 [sweep.factors."implant.placement.patellar_height_mm"]
 range = [-3.0, 3.0]
