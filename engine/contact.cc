@@ -557,6 +557,8 @@ ContactResult EvaluateContact(const PointCloud& cloud, const PolynomialSurface& 
   }
   const bool cylindrical = surface.chart == PolynomialSurface::Chart::kCylindrical;
   const double K = material.foundation_modulus_N_per_m3, c = material.damping_s_per_m;
+  const double mu = material.friction_coefficient;
+  const double v2 = material.friction_velocity_m_per_s * material.friction_velocity_m_per_s;
   const double tol = surface.hull.tolerance;
   ContactScratch& w = scratch;
   Sums sums;
@@ -593,8 +595,6 @@ ContactResult EvaluateContact(const PointCloud& cloud, const PolynomialSurface& 
     }
     double *P = w.P.data() + i0, *Pu = w.P_u.data() + i0, *Pv = w.P_v.data() + i0;
     EvaluatePolynomial(surface, m, u, v, P, Pu, Pv, w.q.data() + i0, w.q_v.data() + i0);
-    const double mu = material.friction_coefficient;
-    const double v2 = material.friction_velocity_m_per_s * material.friction_velocity_m_per_s;
     double* depth = w.depth_m.data() + i0;
     double* force = w.force_N.data() + i0;
     const double* area = cloud.area.data() + i0;

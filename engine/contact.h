@@ -19,10 +19,11 @@
 // force vanishes with the depth and contact starts without an impulse.
 //
 // Friction (MODEL.md §5.4, optional; μ ≈ 0.04 for CoCr on UHMWPE): each point in contact also
-// receives the regularised Coulomb force
+// receives the regularised Coulomb force g_i (N, on C; B receives the opposite), with t_i the
+// point's sliding velocity (v_i less its normal part):
 //
-//   t_i = v_i + ḋ_i n_i                                     sliding velocity (v_i less its normal
-//   part) g_i = -μ f_i t_i / sqrt(|t_i|² + v_ε²)                  N, on C; B receives the opposite
+//   t_i = v_i + ḋ_i n_i
+//   g_i = -μ f_i t_i / sqrt(|t_i|² + v_ε²)
 //
 // which is Coulomb's μ f_i against the sliding direction when |t_i| ≫ v_ε and a viscous
 // μ f_i / v_ε below it, so that it stays smooth for the integrator (docs/contact.md).
