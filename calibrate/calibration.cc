@@ -25,6 +25,7 @@ namespace {
 
 using h5::Handle;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void Check(herr_t status, const std::string& what) {
   if (status < 0) throw std::runtime_error("HDF5: cannot write " + what);
@@ -138,7 +139,7 @@ void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<do
     for (int j = 0; j < p; ++j) J(k, j) = jacobian[k][j];
   }
   const Eigen::MatrixXd JtJ = J.transpose() * J;
-  const double s2 = m > p ? 2.0 * result.cost / (m - p) : kInf;
+  const double s2 = m > p ? 2.0 * (result.cost - result.prior_cost) / (m - p) : kInf;
   // (J^T J)^-1 by its eigen decomposition; directions with eigenvalues below a relative
   // threshold are ones the data do not determine.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
@@ -161,7 +162,8 @@ void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<do
     if (null_weight[j] > 1e-6) {
       result.warnings.push_back(param.path +
                                 ": the data do not determine it (J^T J is singular in its "
-                                "direction; the targets do not change with it)");
+                                "direction; the targets do not change with it)" +
+                                (param.HasPrior() ? ": its prior alone sets it" : ""));
       continue;
     }
     result.standard_error[j] = param.scale * std::sqrt(std::max(0.0, s2 * inverse(j, j)));
@@ -281,8 +283,10 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
   for (int round = 0;; ++round) {
     result.values = objective.FromScaled(best_x);
     const TargetSeries series = at_optimum.SeriesScaled(best_x);
-    const std::vector<double> r = objective.Residuals(series);
+    const std::vector<double> r = objective.Residuals(series, result.values);
     result.cost = HalfSquaredNorm(r);
+    result.prior_cost =
+        HalfSquaredNorm(std::vector<double>(r.end() - objective.num_prior_residuals(), r.end()));
     result.status_code = series.status_code;
     result.reason = series.reason;
     if (series.status_code != kVariantCompleted) {
@@ -314,7 +318,7 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options) {
     result.warnings.push_back(why.str() + ": the result moved there");
     best_x = objective.ToScaled(better_values);
   }
-  ParameterStatistics(spec, jacobian, m, result);
+  ParameterStatistics(spec, jacobian, m - objective.num_prior_residuals(), result);
   result.history.insert(result.history.end(), at_optimum.history().begin(),
                         at_optimum.history().end());
   result.evaluations = static_cast<int>(result.history.size()) + 1;
@@ -405,15 +409,19 @@ void WriteCalibContents(const std::string& path, const CalibSpec& spec, const Ca
                "parameters the data do not determine (large standard error, |correlation| > "
                "0.95, singular J^T J)");
   WriteNumbers(root.id(), "cost", {result.cost}, "1",
-               "0.5 sum of squared weighted residuals at the optimum");
+               "0.5 sum of squared weighted residuals at the optimum, the priors' included");
+  WriteNumbers(root.id(), "prior_cost", {result.prior_cost}, "1",
+               "the priors' share of cost: 0.5 sum of ((value - prior_mean) / prior_sd)^2");
   WriteNumbers(root.id(), "start_cost", result.start_cost, "1", "best cost reached per start");
 
   const size_t p = spec.parameters.size();
   Handle params = h5::OpenGroup(root.id(), "parameters", true);
   std::vector<std::string> paths;
-  std::vector<double> lower, upper, start, scale;
+  std::vector<double> lower, upper, start, scale, prior_mean, prior_sd;
   for (const CalibParameter& param : spec.parameters) {
     paths.push_back(param.path);
+    prior_mean.push_back(param.HasPrior() ? param.prior_mean : kNaN);
+    prior_sd.push_back(param.HasPrior() ? param.prior_sd : kNaN);
     lower.push_back(param.lower);
     upper.push_back(param.upper);
     start.push_back(param.start);
@@ -428,6 +436,10 @@ void WriteCalibContents(const std::string& path, const CalibSpec& spec, const Ca
   WriteNumbers(params.id(), "upper", upper, "parameter units", "upper bound");
   WriteNumbers(params.id(), "start", start, "parameter units", "start value (first start)");
   WriteNumbers(params.id(), "scale", scale, "parameter units", "the solvers see value / scale");
+  WriteNumbers(params.id(), "prior_mean", prior_mean, "parameter units",
+               "mean of the Gaussian prior (NaN: none)");
+  WriteNumbers(params.id(), "prior_sd", prior_sd, "parameter units",
+               "standard deviation of the Gaussian prior (NaN: none)");
   WriteMatrix(params.id(), "correlation", result.correlation, p, p, "1",
               "parameter correlations from (J^T J)^-1 at the optimum (NaN: not determined)");
 

@@ -21,7 +21,8 @@ struct TargetFit {
 
 struct CalibResult {
   std::vector<double> values;  // the calibrated parameters (parameter units)
-  double cost = 0.0;           // 0.5 |r|^2 at the optimum
+  double cost = 0.0;           // 0.5 |r|^2 at the optimum, the priors' residuals included
+  double prior_cost = 0.0;     // the priors' share of it (0 without priors)
   int best_start = 0;
   int evaluations = 0;                // simulations run, all starts and the statistics
   std::vector<std::string> messages;  // the solver's report per start
@@ -30,7 +31,8 @@ struct CalibResult {
   std::string reason;
   // Parameter standard errors (parameter units; infinity where the data do not determine
   // the parameter) and correlations [i * p + j], from s^2 (J^T J)^-1 with
-  // s^2 = 2 cost / (m - p) (the residual variance) and J the Jacobian at the optimum.
+  // s^2 = 2 (cost - prior_cost) / (m - p) (the residual variance) and J the Jacobian of the m
+  // targets' residuals at the optimum: what the data determine, the priors left out.
   std::vector<double> standard_error, correlation;
   std::vector<std::string> warnings;
   std::vector<TargetFit> targets;
@@ -63,8 +65,9 @@ CalibResult RunCalibration(const CalibSpec& spec, const CalibOptions& options);
 // The same on `threads` workers (0 = all cores) without a journal.
 CalibResult RunCalibration(const CalibSpec& spec, int threads);
 
-// The statistics of a Jacobian (m x p, scaled units) at the optimum: fills standard_error,
-// correlation and warnings of `result` (values and cost must be set).
+// The statistics of a Jacobian (scaled units) at the optimum from its first `num_residuals`
+// rows (the targets'; the priors' rows follow them): fills standard_error, correlation and
+// warnings of `result` (values, cost and prior_cost must be set).
 void ParameterStatistics(const CalibSpec& spec, const std::vector<std::vector<double>>& jacobian,
                          int num_residuals, CalibResult& result);
 

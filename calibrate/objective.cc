@@ -59,6 +59,8 @@ CalibObjective::CalibObjective(const CalibSpec& spec)
     failure_residual_.push_back(kFailedCandidateResidual * t.weight * largest);
     num_residuals_ += static_cast<int>(t.values.size());
   }
+  for (const CalibParameter& p : spec_.parameters) num_prior_residuals_ += p.HasPrior() ? 1 : 0;
+  num_residuals_ += num_prior_residuals_;
   if (!problems.empty()) {
     std::string all;
     for (const std::string& p : problems) all += (all.empty() ? "" : "\n") + p;
@@ -125,7 +127,8 @@ TargetSeries CalibObjective::Simulate(const std::vector<double>& values) const {
   return out;
 }
 
-std::vector<double> CalibObjective::Residuals(const TargetSeries& series) const {
+std::vector<double> CalibObjective::Residuals(const TargetSeries& series,
+                                              const std::vector<double>& values) const {
   std::vector<double> r;
   r.reserve(num_residuals_);
   const bool failed = series.status_code != kVariantCompleted;
@@ -138,6 +141,10 @@ std::vector<double> CalibObjective::Residuals(const TargetSeries& series) const 
       r.push_back(failed || !std::isfinite(sim) ? failure_residual_[t]
                                                 : target.weight * (sim - target.values[i]));
     }
+  }
+  for (size_t j = 0; j < spec_.parameters.size(); ++j) {
+    const CalibParameter& p = spec_.parameters[j];
+    if (p.HasPrior()) r.push_back((values.at(j) - p.prior_mean) / p.prior_sd);
   }
   return r;
 }
@@ -204,7 +211,7 @@ std::vector<std::vector<double>> CalibObjective::EvaluateScaled(
     a.answered = true;
     Evaluation& e = a.e;
     e.values = FromScaled(xs[i]);
-    e.residuals = Residuals(*s);
+    e.residuals = Residuals(*s, e.values);
     e.status_code = s->status_code;
     e.reason = s->reason;
     double sum = 0.0;

@@ -1,7 +1,8 @@
 // The calibration objective: one evaluation runs the candidate's simulation of every trial (the
 // targets' run configurations, one simulation each) and returns, per
 // target and measured point, weight * (simulated - measured), the simulated channel
-// interpolated onto the target's activity-% axis. The solvers see scaled parameters
+// interpolated onto the target's activity-% axis, then one residual per parameter with a prior,
+// (value - prior_mean) / prior_sd. The solvers see scaled parameters
 // x = value / scale. A candidate that is refused (bad parameter, model error) or ends
 // abnormally gives large finite residuals, never an exception. Batches of candidates (the 2p
 // perturbations of a central-difference Jacobian) run in parallel with oneTBB, each depending
@@ -82,8 +83,12 @@ class CalibObjective {
 
   // Runs the simulation of one candidate (parameter units); never throws.
   TargetSeries Simulate(const std::vector<double>& values) const;
-  // Weighted residuals of a simulated series (large finite values for a failed run).
-  std::vector<double> Residuals(const TargetSeries& series) const;
+  // Weighted residuals of a simulated series (large finite values for a failed run), then the
+  // priors' residuals of its parameters `values` (parameter units).
+  std::vector<double> Residuals(const TargetSeries& series,
+                                const std::vector<double>& values) const;
+  // The number of residuals the priors add (after the targets').
+  int num_prior_residuals() const { return num_prior_residuals_; }
 
   // Evaluates candidates given in scaled units on `threads` workers (0 = all cores) and
   // appends them to the history in order. A candidate the journal holds is replayed from it;
@@ -127,7 +132,8 @@ class CalibObjective {
   std::vector<int> target_trial_;         // per target, its index in trials_
   std::vector<std::string> target_units_;
   std::vector<double> failure_residual_;  // per target
-  int num_residuals_ = 0;
+  int num_residuals_ = 0;                 // the targets' points and the priors
+  int num_prior_residuals_ = 0;
   int threads_ = 0;
   int start_ = 0;
   EvaluationJournal* journal_ = nullptr;

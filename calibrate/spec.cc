@@ -340,8 +340,10 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
                      "[calibrate.parameters.\"subject.ligaments.lcl.stiffness_n_per_mm\"]");
         continue;
       }
-      CheckSpecKeys(*t, where, {"lower", "upper", "start", "scale", "factor_of", "trials"},
-                    problems);
+      CheckSpecKeys(
+          *t, where,
+          {"lower", "upper", "start", "scale", "factor_of", "trials", "prior_mean", "prior_sd"},
+          problems);
       CalibParameter p;
       p.path = std::string(path.str());
       if (const toml::node* f = t->get("trials")) {
@@ -377,6 +379,18 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
         problems.Add(where + ".start", CalibNumberText(p.start) + ": must lie within [" +
                                            CalibNumberText(p.lower) + ", " +
                                            CalibNumberText(p.upper) + "]");
+      }
+      bool has_prior_mean = false, has_prior_sd = false;
+      p.prior_mean = NumberAt(*t, "prior_mean", where, 0.0, problems, &has_prior_mean);
+      p.prior_sd = NumberAt(*t, "prior_sd", where, 0.0, problems, &has_prior_sd);
+      if (has_prior_mean != has_prior_sd) {
+        problems.Add(where + (has_prior_mean ? ".prior_sd" : ".prior_mean"),
+                     "a prior needs both prior_mean and prior_sd");
+        p.prior_sd = 0.0;
+      } else if (has_prior_sd && !(p.prior_sd > 0.0)) {
+        problems.Add(where + ".prior_sd",
+                     CalibNumberText(p.prior_sd) + ": must be > 0 (parameter units)");
+        p.prior_sd = 0.0;
       }
       if (!has_scale) {
         // The typical magnitude: the start, or the width of the bounds for a start of zero.

@@ -25,6 +25,12 @@ struct CalibParameter {
   // The trials (resolved run files, as CalibTarget::base) the parameter applies to: a nuisance
   // parameter of one trial, e.g. its EMG gain or its weight share; empty: every trial.
   std::vector<std::string> trials;
+  // A Gaussian prior on the value (parameter units), from the literature rather than the data:
+  // the objective gains the residual (value - prior_mean) / prior_sd, so that a parameter the
+  // targets hardly see stays near what is known of it (a maximum a posteriori fit when the
+  // targets' weights are 1 / their measurement error). prior_sd = 0: no prior.
+  double prior_mean = 0.0, prior_sd = 0.0;
+  bool HasPrior() const { return prior_sd > 0.0; }
   bool AppliesTo(const std::string& trial_base) const {
     return trials.empty() || std::find(trials.begin(), trials.end(), trial_base) != trials.end();
   }

@@ -106,7 +106,9 @@ int RunCalibrateCommand(const CalibrateOptions& c) {
               << " evaluations of an earlier run replayed from " << options.journal << "\n";
   }
   std::cout << "genu calibrate: " << CalibSolverName(spec.solver) << ", " << result.history.size()
-            << " evaluations, cost " << result.cost << "\n";
+            << " evaluations, cost " << result.cost;
+  if (result.prior_cost > 0.0) std::cout << " (of it the priors' " << result.prior_cost << ")";
+  std::cout << "\n";
   for (size_t j = 0; j < spec.parameters.size(); ++j) {
     std::cout << "  " << spec.parameters[j].path << " = " << result.values[j] << " +- "
               << result.standard_error[j] << "\n";

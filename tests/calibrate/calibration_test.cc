@@ -64,7 +64,7 @@ TEST(CalibrationObjective, FailingCandidateGivesLargeFiniteResiduals) {
   const TargetSeries s = objective.Simulate({-1.0, 21.1});
   EXPECT_EQ(s.status_code, kVariantRefused);
   EXPECT_FALSE(s.reason.empty());
-  const std::vector<double> r = objective.Residuals(s);
+  const std::vector<double> r = objective.Residuals(s, {-1.0, 21.1});
   ASSERT_EQ(static_cast<int>(r.size()), objective.num_residuals());
   EXPECT_EQ(r.size(), 17u);
   for (double v : r) {
@@ -103,8 +103,81 @@ TEST(CalibrationObjective, RemoveMeanCentresTheSimulatedSeries) {
   EXPECT_GT(std::abs(mean), 1.0);  // the bundle is taut: a mean worth removing
   ASSERT_EQ(b.simulated[1].size(), p.size());
   for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(b.simulated[1][i], p[i] - mean, 1e-9) << i;
-  const std::vector<double> r = CalibObjective(centred).Residuals(b);
+  const std::vector<double> r = CalibObjective(centred).Residuals(b, {27.9, 21.1});
   EXPECT_NEAR(r[11 + 5], 2.0 * ((p[5] - mean) - 5.0), 1e-9);
+}
+
+// A prior adds one residual per parameter that has it, after the targets': (value - mean) / sd,
+// by hand; a parameter without one adds none.
+TEST(CalibrationObjective, APriorAddsItsResidualAfterTheTargets) {
+  std::string text = SpecText("bobyqa", 27.9, 21.1, 3);
+  const std::string anchor = "scale = 21.1\n";
+  text.insert(text.find(anchor) + anchor.size(), "prior_mean = 25.0\nprior_sd = 2.5\n");
+  const CalibSpec spec = ParseCalibSpec(text, "calib.toml", "");
+  ASSERT_FALSE(spec.parameters[0].HasPrior());
+  ASSERT_TRUE(spec.parameters[1].HasPrior());
+  const CalibObjective objective(spec);
+  EXPECT_EQ(objective.num_prior_residuals(), 1);
+  EXPECT_EQ(objective.num_residuals(), 11 + 6 + 1);
+  const TargetSeries s = objective.Simulate({27.9, 21.1});
+  ASSERT_EQ(s.status_code, kVariantCompleted) << s.reason;
+  const std::vector<double> r = objective.Residuals(s, {27.9, 21.1});
+  ASSERT_EQ(r.size(), 18u);
+  EXPECT_DOUBLE_EQ(r.back(), (21.1 - 25.0) / 2.5);
+  // The targets' residuals are those of the same spec without the prior.
+  const std::vector<double> plain =
+      CalibObjective(ParseCalibSpec(SpecText("bobyqa", 27.9, 21.1, 3), "calib.toml", ""))
+          .Residuals(s, {27.9, 21.1});
+  ASSERT_EQ(plain.size(), 17u);
+  for (size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(r[i], plain[i]) << i;
+  // A failed candidate keeps its prior residual: the solvers still see where the prior is.
+  TargetSeries failed = s;
+  failed.status_code = kVariantAbnormal;
+  EXPECT_DOUBLE_EQ(objective.Residuals(failed, {27.9, 30.0}).back(), (30.0 - 25.0) / 2.5);
+}
+
+TEST(CalibrationSpec, APriorNeedsAMeanAndAPositiveDeviation) {
+  for (const auto& [keys, message] : std::vector<std::pair<std::string, std::string>>{
+           {"prior_mean = 25.0\n", ".prior_sd: a prior needs both prior_mean and prior_sd"},
+           {"prior_sd = 1.0\n", ".prior_mean: a prior needs both prior_mean and prior_sd"},
+           {"prior_mean = 25.0\nprior_sd = 0.0\n", ".prior_sd: 0: must be > 0"},
+           {"prior_mean = 25.0\nprior_sd = -2.0\n", ".prior_sd: -2: must be > 0"}}) {
+    std::string text = SpecText("bobyqa", 27.9, 21.1, 3);
+    const std::string anchor = "scale = 21.1\n";
+    text.insert(text.find(anchor) + anchor.size(), keys);
+    try {
+      ParseCalibSpec(text, "calib.toml", "");
+      ADD_FAILURE() << keys << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("mcl_posterior.stiffness_n_per_mm\"" + message),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// The statistics describe what the data determine: the priors' rows of the Jacobian (after
+// the targets') and their share of the cost are left out.
+TEST(CalibrationStatistics, ThePriorsRowsAndCostAreLeftOut) {
+  std::string text = SpecText("ceres", 27.9, 21.1, 10);
+  const std::string anchor = "scale = 21.1\n";
+  text.insert(text.find(anchor) + anchor.size(), "prior_mean = 25.0\nprior_sd = 2.5\n");
+  const CalibSpec spec = ParseCalibSpec(text, "calib.toml", "");
+  CalibResult z;
+  z.values = {27.9, 21.1};
+  z.cost = 1.0 + 4.0;
+  z.prior_cost = 4.0;
+  // The targets do not see the second parameter; only its prior's row (the fourth) does.
+  ParameterStatistics(spec, {{1.0, 0.0}, {2.0, 0.0}, {3.0, 0.0}, {0.0, 8.44}}, 3, z);
+  // As without the prior (CorrelatedAndUndeterminedParametersAreFlagged): s^2 = 2 * 1 / 1.
+  EXPECT_NEAR(z.standard_error[0], 27.9 * std::sqrt(2.0 / 14.0), 1e-9);
+  EXPECT_TRUE(std::isinf(z.standard_error[1]));
+  bool prior_alone = false;
+  for (const std::string& w : z.warnings) {
+    prior_alone = prior_alone ||
+                  (w.find(kMclPosterior) != w.npos && w.find("its prior alone sets it") != w.npos);
+  }
+  EXPECT_TRUE(prior_alone);
 }
 
 TEST(CalibrationObjective, BatchesAreTheSameOnOneOrTwoThreads) {

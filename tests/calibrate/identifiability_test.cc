@@ -123,5 +123,26 @@ TEST(CalibrationFit, BobyqaRecoversTwoLigamentStiffnesses) {
   ExpectResultIsTheBestEvaluated(r);
 }
 
+// A maximum a posteriori fit: a tight prior on the posterior bundle's stiffness, 20 % above
+// the truth, holds it there against the targets, while the anterior bundle, which the prior
+// does not touch, is still recovered. The optimum of 0.5 |r|^2 in the posterior stiffness k
+// balances the prior's pull (k - m) / sd^2 against the targets' (their sensitivity times the
+// misfit, some hundreds of N^2 per N/mm here); with sd = 0.01 N/mm (a curvature of 1e4 per
+// (N/mm)^2) the targets move k by a few hundredths of a N/mm from m.
+TEST(CalibrationFit, ATightPriorHoldsItsParameterAndLeavesTheOthers) {
+  CalibSpec spec = SynthesisedSpec();
+  spec.parameters[1].prior_mean = 1.2 * kTruePosterior;
+  spec.parameters[1].prior_sd = 0.01;
+  const CalibResult r = RunCalibration(spec, 0);
+  ASSERT_EQ(r.status_code, kVariantCompleted) << r.reason;
+  EXPECT_NEAR(r.values[1], 1.2 * kTruePosterior, 0.1) << r.values[0];
+  EXPECT_NEAR(r.values[0], kTrueAnterior, 0.05 * kTrueAnterior) << r.values[1];
+  EXPECT_GT(r.prior_cost, 0.0);
+  EXPECT_LT(r.prior_cost, r.cost);
+  // Without the prior the same fit recovers the truth (CeresRecoversTwoLigamentStiffnesses):
+  // the prior, not the data, moved it.
+  EXPECT_GT(std::abs(r.values[1] - kTruePosterior), 0.15 * kTruePosterior);
+}
+
 }  // namespace
 }  // namespace genu

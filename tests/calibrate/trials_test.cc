@@ -113,7 +113,7 @@ TEST(CalibrationTrials, AFailingTrialFailsTheCandidateNamingIt) {
   const TargetSeries s = objective.Simulate({27.9});
   EXPECT_EQ(s.status_code, kVariantAbnormal);
   EXPECT_NE(s.reason.find("guarded.toml: "), std::string::npos) << s.reason;
-  for (double r : objective.Residuals(s)) EXPECT_GE(r, kFailedCandidateResidual);
+  for (double r : objective.Residuals(s, {})) EXPECT_GE(r, kFailedCandidateResidual);
 }
 
 TEST(CalibrationTrials, AMissingTrialFileIsAConfigError) {
