@@ -4,6 +4,7 @@ function(genu_benchmark name)
   target_link_libraries(${name} PRIVATE genu_engine benchmark::benchmark benchmark::benchmark_main)
 endfunction()
 
+genu_benchmark(reference_benchmark reference_benchmark.cc)
 genu_benchmark(contact_benchmark contact_benchmark.cc)
 genu_benchmark(ligament_benchmark ligament_benchmark.cc)
 genu_benchmark(engine_benchmark engine_benchmark.cc)

@@ -19,8 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Sixteen variants of a 0 -> 20 degree bend over 0.5 s (placement factors).
-constexpr const char* kSpec = R"(
+// Variants of a 0 -> 20 degree bend over 0.5 s: placement factors, `slopes` x `rotations`
+// (TOML arrays).
+std::string SpecText(const std::string& slopes, const std::string& rotations) {
+  return R"(
 [sweep]
 name = "bench"
 design = "full_factorial"
@@ -33,22 +35,34 @@ output = "channels"
 "activity.controller.kd_n_s_per_deg" = 0.8
 "activity.controller.kacc_n_s2_per_deg" = 0.005
 [sweep.factors."implant.placement.tibial_slope_deg"]
-values = [2.0, 4.0, 6.0, 8.0]
+values = )" +
+         slopes + R"(
 [sweep.factors."implant.placement.femoral_rotation_deg"]
-values = [-3.0, -1.0, 1.0, 3.0]
-)";
+values = )" +
+         rotations + "\n";
+}
 
-void BM_SweepVariantsPerSecond(benchmark::State& state) {
-  const genu::SweepSpec spec = genu::ParseSweepSpec(kSpec, "bench.toml", "");
+// Runs the sweep of `spec_text` on `threads` workers into a scratch file once per iteration;
+// returns the variants done.
+std::uint64_t RunBenchSweep(benchmark::State& state, const std::string& spec_text, int threads) {
+  const genu::SweepSpec spec = genu::ParseSweepSpec(spec_text, "bench.toml", "");
   const std::string out = (fs::temp_directory_path() / "genu_bench_sweep.h5").string();
   std::uint64_t variants = 0;
   for (auto _ : state) {
     fs::remove(out);
     genu::SweepOptions o;
     o.output = out;
-    o.threads = static_cast<int>(state.range(0));
+    o.threads = threads;
     variants += genu::RunSweep(spec, o).progress.done;
   }
+  return variants;
+}
+
+// Sixteen variants, at 1 and 2 threads.
+void BM_SweepVariantsPerSecond(benchmark::State& state) {
+  const std::uint64_t variants =
+      RunBenchSweep(state, SpecText("[2.0, 4.0, 6.0, 8.0]", "[-3.0, -1.0, 1.0, 3.0]"),
+                    static_cast<int>(state.range(0)));
   state.counters["variants_per_s"] =
       benchmark::Counter(static_cast<double>(variants), benchmark::Counter::kIsRate);
 }
@@ -58,6 +72,14 @@ BENCHMARK(BM_SweepVariantsPerSecond)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(2);
+
+// Four variants on two threads: the sweep figure of the CI benchmark step (benchmarks/ci.py).
+void BM_SweepFourVariants(benchmark::State& state) {
+  const std::uint64_t variants = RunBenchSweep(state, SpecText("[2.0, 6.0]", "[-2.0, 2.0]"), 2);
+  state.counters["variants_per_s"] =
+      benchmark::Counter(static_cast<double>(variants), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SweepFourVariants)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 long ResidentBytes() {
   std::ifstream statm("/proc/self/statm");

@@ -18,3 +18,8 @@ add_subdirectory(results)
 add_subdirectory(sweep)
 add_subdirectory(calibrate)
 add_subdirectory(cli)
+
+# The CI benchmark step's comparison (benchmarks/ci.py) on results files the test writes.
+add_test(NAME BenchmarkCi.ComparisonFailsOnlyBeyondItsThreshold
+         COMMAND ${GENU_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/ci_test.py)
+set_tests_properties(BenchmarkCi.ComparisonFailsOnlyBeyondItsThreshold PROPERTIES LABELS cli)
