@@ -6,6 +6,8 @@
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "engine/controller.h"
 #include "engine/forward.h"
@@ -366,10 +368,22 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   const Channel* flexion = r.Find("flexion_deg");
   if (!flexion || flexion->values.empty()) return out;
   const std::vector<double>& f = flexion->values;
+  // Every channel below is declared by the model (ForEachChannel) and recorded with flexion_deg,
+  // sample for sample; one that is not is a defect of this file, named rather than dereferenced.
+  auto series = [&](const std::string& name) -> const std::vector<double>& {
+    const Channel* c = r.Find(name);
+    if (!c || c->values.size() != f.size()) {
+      throw std::logic_error("DeriveOutcomes: channel " + name +
+                             (c ? " has " + std::to_string(c->values.size()) + " samples, not " +
+                                      std::to_string(f.size())
+                                : " was not recorded"));
+    }
+    return c->values;
+  };
   const size_t imax = std::max_element(f.begin(), f.end()) - f.begin();
   out.push_back({"max_flexion_deg", f[imax], "deg", "maximum knee flexion reached"});
   auto excursion = [&](const char* name) {
-    const std::vector<double>& v = r.Find(name)->values;
+    const std::vector<double>& v = series(name);
     return v[imax] - v[0];
   };
   out.push_back({"lateral_ap_excursion_mm", excursion("lateral_ap_mm"), "mm",
@@ -377,14 +391,14 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   out.push_back({"medial_ap_excursion_mm", excursion("medial_ap_mm"), "mm",
                  "medial low point AP change from the start to maximum flexion (- = posterior)"});
   {
-    const std::vector<double>& a = r.Find("axial_rotation_deg")->values;
+    const std::vector<double>& a = series("axial_rotation_deg");
     const auto [lo, hi] = std::minmax_element(a.begin(), a.begin() + imax + 1);
     out.push_back({"axial_rotation_range_deg", *hi - *lo, "deg",
                    "range of axial rotation from the start to maximum flexion"});
   }
   // Paradoxical anterior sliding: forward motion of a low point while flexing.
   for (const char* side : {"lateral", "medial"}) {
-    const std::vector<double>& ap = r.Find(std::string(side) + "_ap_mm")->values;
+    const std::vector<double>& ap = series(std::string(side) + "_ap_mm");
     double slide = 0.0;
     for (size_t i = 1; i <= imax; ++i) {
       if (f[i] > f[i - 1]) slide += std::max(0.0, ap[i] - ap[i - 1]);
@@ -394,7 +408,7 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
          std::string("sum of anterior motions of the ") + side + " low point while flexing"});
   }
   auto peak = [&](const std::string& outcome, const char* channel, const std::string& what) {
-    const std::vector<double>& v = r.Find(channel)->values;
+    const std::vector<double>& v = series(channel);
     size_t ip = 0;
     for (size_t i = 1; i < v.size(); ++i) {
       if (v[i] > v[ip]) ip = i;
@@ -411,7 +425,7 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   peak("patellofemoral", "patellofemoral_force_N", "patellofemoral");
   for (size_t i = 0; i < model.ligaments.size(); ++i) {
     const std::string& n = model.ligaments[i].name;
-    const std::vector<double>& v = r.Find("ligament_" + n + "_force_N")->values;
+    const std::vector<double>& v = series("ligament_" + n + "_force_N");
     out.push_back({"peak_ligament_" + n + "_force_n", *std::max_element(v.begin(), v.end()), "N",
                    "peak " + n + " bundle tension"});
   }
@@ -419,9 +433,9 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   for (size_t i = 0; i < model.muscles.size(); ++i) {
     if (model.muscles[i].wrap_cylinder < 0) continue;
     const std::string& n = model.muscles[i].name;
-    const std::vector<double>& v = r.Find("muscle_" + n + "_wrap_deg")->values;
+    const std::vector<double>& v = series("muscle_" + n + "_wrap_deg");
     double onset = kNan;
-    for (size_t k = 0; k < v.size() && k < f.size(); ++k) {
+    for (size_t k = 0; k < v.size(); ++k) {
       if (v[k] > 0.0) {
         onset = f[k];
         break;

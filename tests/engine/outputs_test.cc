@@ -1,8 +1,11 @@
 // Derived outcomes from hand-made channels, and the channel list of the default model.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <stdexcept>
+#include <string>
 
 #include "engine/config.h"
 #include "engine/forward.h"
@@ -62,6 +65,32 @@ TEST(Outcomes, DerivedFromChannelsByHand) {
   EXPECT_EQ(r.OutcomeValue("peak_tibiofemoral_flexion_deg"), 70.0);
   EXPECT_EQ(r.OutcomeValue("wall_time_s"), 1.25);
   EXPECT_TRUE(std::isnan(r.OutcomeValue("no_such_outcome")));
+}
+
+// A channel the outcomes need that is missing, or shorter than flexion_deg, is named (a defect
+// of the recording, never an out-of-range read).
+TEST(Outcomes, AMissingOrShortChannelIsNamed) {
+  const Model& m = DefaultModel();
+  for (const bool drop : {true, false}) {
+    SimulationResult r = Synthetic(m);
+    auto it = std::find_if(r.channels.begin(), r.channels.end(),
+                           [](const Channel& c) { return c.name == "medial_ap_mm"; });
+    ASSERT_NE(it, r.channels.end());
+    if (drop) {
+      r.channels.erase(it);
+    } else {
+      it->values.pop_back();
+    }
+    try {
+      DeriveOutcomes(m, r);
+      ADD_FAILURE() << "accepted with medial_ap_mm " << (drop ? "missing" : "short");
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find(drop ? "channel medial_ap_mm was not recorded"
+                                                : "channel medial_ap_mm has 11 samples, not 12"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // The channels in body weights at a settled, loaded state: each is its newton channel over the
