@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""Compares two directories of genu result files (validation/bit_identity.sh) bit for bit.
+
+Every numeric dataset of every HDF5 file in the first directory must exist in the second with
+the same shape and the same bytes, NaNs included; string datasets and attributes must be equal.
+What a run measures of itself (wall and CPU time, provenance: the commit, host, date) is left
+out. Prints one line per difference and a summary; exits 1 when anything differs.
+
+  python3 validation/compare_results.py BEFORE_DIR AFTER_DIR
+"""
+
+import pathlib
+import sys
+
+import h5py
+import numpy as np
+
+# Datasets and attributes that describe the run rather than its result.
+IGNORED = ("wall_time", "cpu_time", "provenance", "elapsed", "created", "git", "host", "date",
+           "command", "version", "build")
+
+
+def ignored(name):
+    lower = name.lower()
+    return any(word in lower for word in IGNORED)
+
+
+def items(f):
+    out = {}
+
+    def visit(name, obj):
+        if ignored(name):
+            return
+        if isinstance(obj, h5py.Dataset):
+            out[name] = obj[()]
+        for key, value in obj.attrs.items():
+            if not ignored(key):
+                out[name + "@" + key] = value
+
+    f.visititems(visit)
+    for key, value in f.attrs.items():
+        if not ignored(key):
+            out["@" + key] = value
+    return out
+
+
+def same(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
+        return False
+    if a.dtype.kind in "fc":
+        return a.tobytes() == b.tobytes()
+    return np.array_equal(a, b)
+
+
+def main(before, after):
+    differences = compared = 0
+    files = sorted(pathlib.Path(before).glob("*.h5"))
+    if not files:
+        print(f"no result files in {before}")
+        return 1
+    for path in files:
+        other = pathlib.Path(after) / path.name
+        if not other.exists():
+            print(f"{path.name}: missing in {after}")
+            differences += 1
+            continue
+        with h5py.File(path, "r") as fa, h5py.File(other, "r") as fb:
+            a, b = items(fa), items(fb)
+        for name in sorted(set(a) | set(b)):
+            compared += 1
+            if name not in a or name not in b:
+                print(f"{path.name}: {name}: only in {'after' if name in b else 'before'}")
+                differences += 1
+            elif not same(a[name], b[name]):
+                x, y = np.asarray(a[name]), np.asarray(b[name])
+                detail = ""
+                if x.shape == y.shape and x.dtype.kind == "f":
+                    detail = f" (largest difference {np.nanmax(np.abs(x - y)):.3g})"
+                print(f"{path.name}: {name}: differs{detail}")
+                differences += 1
+    print(f"{len(files)} files, {compared} datasets and attributes compared, "
+          f"{differences} differ")
+    return 1 if differences else 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        print(__doc__)
+        sys.exit(2)
+    sys.exit(main(sys.argv[1], sys.argv[2]))
