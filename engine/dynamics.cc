@@ -93,8 +93,13 @@ void ComputeHipClosure(const Model& model, Workspace& ws) {
   }
   ws.hip_closure_force_N = F;
   ws.hip_closure_moment_N_m = M;
-  ws.qfrc_hip_closure.noalias() = ws.body[kPelvis].J_o.transpose() * F;
-  ws.qfrc_hip_closure.noalias() += ws.body[kFemur].J_w.transpose() * M;
+  // On the femur: F at the hip centre, i.e. F and M + (r_hip - r_femur origin) x F about the
+  // femur's origin.
+  BodyWrenches w;
+  w.Clear();
+  w.force_N[kFemur] = F;
+  w.moment_N[kFemur] = M + (p_hip - ws.body[kFemur].p_NoBo_N).cross(F);
+  ws.qfrc_hip_closure = Project(ws.body, w);
 }
 
 // The contralateral hip spring's force on the pelvis at its origin (the hip centre), N.
@@ -134,12 +139,23 @@ void PostureMomentsOf(const Model& model, const Workspace& ws, const BodyWrenche
   }
 }
 
-// Generalised force of the posture couples: +hip on the pelvis, -hip on the femur, +ankle on the
-// tibia, -ankle on the foot.
+// Adds the posture couples to a force system: +hip on the pelvis, -hip on the femur, +ankle on
+// the tibia, -ankle on the foot.
+void AddPostureCouples(const Eigen::Vector3d& hip_N_m, const Eigen::Vector3d& ankle_N_m,
+                       BodyWrenches& w) {
+  w.moment_N[kPelvis] += hip_N_m;
+  w.moment_N[kFemur] -= hip_N_m;
+  w.moment_N[kTibia] += ankle_N_m;
+  w.moment_N[kFoot] -= ankle_N_m;
+}
+
+// Generalised force of the posture couples alone.
 VectorQ ProjectPosture(const Workspace& ws, const Eigen::Vector3d& hip_N_m,
                        const Eigen::Vector3d& ankle_N_m) {
-  return (ws.body[kPelvis].J_w - ws.body[kFemur].J_w).transpose() * hip_N_m +
-         (ws.body[kTibia].J_w - ws.body[kFoot].J_w).transpose() * ankle_N_m;
+  BodyWrenches w;
+  w.Clear();
+  AddPostureCouples(hip_N_m, ankle_N_m, w);
+  return Project(ws.body, w);
 }
 
 }  // namespace
@@ -179,13 +195,21 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
   ws.qfrc_quadriceps_unit = Project(ws.body, ws.wrench_quadriceps_unit);
   ws.qfrc_contact = Project(ws.body, ws.wrench_contact);
   ws.hip_spring_force_N = HipSpringForce(model, ws.body[kPelvis]);
-  ws.qfrc_hip_spring.noalias() = ws.body[kPelvis].J_o.transpose() * ws.hip_spring_force_N;
+  {
+    BodyWrenches w;
+    w.Clear();
+    w.force_N[kPelvis] = ws.hip_spring_force_N;
+    ws.qfrc_hip_spring = Project(ws.body, w);
+  }
   PostureMomentsOf(model, ws, ws.wrench_muscle, 1.0, ws.hip_moment_N_m, ws.ankle_moment_N_m);
   ws.qfrc_posture = ProjectPosture(ws, ws.hip_moment_N_m, ws.ankle_moment_N_m);
   if (model.posture.hip || model.posture.ankle) {
+    // The quadriceps' share of the couples joins its unit force system, projected once.
     Eigen::Vector3d hip_unit, ankle_unit;
     PostureMomentsOf(model, ws, ws.wrench_quadriceps_unit, 0.0, hip_unit, ankle_unit);
-    ws.qfrc_quadriceps_unit += ProjectPosture(ws, hip_unit, ankle_unit);
+    BodyWrenches unit = ws.wrench_quadriceps_unit;
+    AddPostureCouples(hip_unit, ankle_unit, unit);
+    ws.qfrc_quadriceps_unit = Project(ws.body, unit);
   }
   ws.qfrc_hip_closure.setZero();
   if (model.load == ActivityLoad::kGroundReaction) ComputeHipClosure(model, ws);
