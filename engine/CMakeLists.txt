@@ -8,7 +8,10 @@ add_library(genu_engine
   convex_hull.cc
   dynamics.cc
   embedded.cc
+  forward.cc
   ground_reaction.cc
+  hip_closure.cc
+  hip_spring.cc
   implant_mesh.cc
   implant_pcr.cc
   integrator.cc
@@ -20,6 +23,7 @@ add_library(genu_engine
   muscles.cc
   outputs.cc
   polynomial_surface.cc
+  posture.cc
   settle.cc
   shared_parts.cc
   simulate.cc

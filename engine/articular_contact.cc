@@ -1,4 +1,4 @@
-// (body kinematics) => contact results per articulation, wrench_contact
+// (body kinematics) => contact results per articulation, wrench[kContactForce]
 // Each articulation is a point cloud on one body against a polynomial surface on another;
 // the elastic-foundation kernel (engine/contact.h) works in the surface body's frame.
 #include "engine/forward.h"
@@ -6,7 +6,7 @@
 namespace genu {
 
 void ComputeContacts(const Model& model, Workspace& ws) {
-  ws.wrench_contact.Clear();
+  ws.wrench[kContactForce].Clear();
   for (size_t i = 0; i < model.contacts.size(); ++i) {
     const ContactPair& pair = model.contacts[i];
     const BodyKinematics& kb = ws.body[pair.surface_body];
@@ -24,10 +24,10 @@ void ComputeContacts(const Model& model, Workspace& ws) {
     // Back to ground: the cloud body receives (F, M about B's origin), the surface body minus.
     const Eigen::Vector3d F = kb.R_NB * r.force_on_cloud_B;
     const Eigen::Vector3d M_Bo = kb.R_NB * r.moment_on_cloud_Bo_B;
-    ws.wrench_contact.force_N[pair.cloud_body] += F;
-    ws.wrench_contact.moment_N[pair.cloud_body] += M_Bo - p_BoCo_N.cross(F);
-    ws.wrench_contact.force_N[pair.surface_body] -= F;
-    ws.wrench_contact.moment_N[pair.surface_body] -= M_Bo;
+    ws.wrench[kContactForce].force_N[pair.cloud_body] += F;
+    ws.wrench[kContactForce].moment_N[pair.cloud_body] += M_Bo - p_BoCo_N.cross(F);
+    ws.wrench[kContactForce].force_N[pair.surface_body] -= F;
+    ws.wrench[kContactForce].moment_N[pair.surface_body] -= M_Bo;
   }
 }
 

@@ -453,9 +453,12 @@ KneeLoad KneeLoadFromForces(const Workspace& ws) {
   out.p_knee_N = tibia.p_NoBo_N;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
   for (int b : {kFoot, kTibia, kInsert}) {
-    for (const BodyWrenches* w : {&ws.wrench_ligament, &ws.wrench_muscle, &ws.wrench_contact}) {
-      force += w->force_N[b];
-      moment += w->moment_N[b] + (ws.body[b].p_NoBo_N - out.p_knee_N).cross(w->force_N[b]);
+    // The sources that cross the knee; the others do not act on the shank (the hip spring, the
+    // hip closure) or act within it (the ankle's posture couple, between foot and tibia).
+    for (const ForceSource s : {kLigamentForce, kMuscleForce, kContactForce}) {
+      const BodyWrenches& w = ws.wrench[s];
+      force += w.force_N[b];
+      moment += w.moment_N[b] + (ws.body[b].p_NoBo_N - out.p_knee_N).cross(w.force_N[b]);
     }
   }
   SetExternal(tibia.R_NB, force, moment, out);

@@ -1,4 +1,4 @@
-// (body kinematics) => bundle_length, bundle_strain, bundle_force, wrench_ligament
+// (body kinematics) => bundle_length, bundle_strain, bundle_force, wrench[kLigamentForce]
 // Straight-line bundles between their attachments; the law is engine/ligament.h.
 #include "engine/forward.h"
 #include "engine/kinematics.h"
@@ -6,7 +6,7 @@
 namespace genu {
 
 void ComputeLigaments(const Model& model, Workspace& ws) {
-  ws.wrench_ligament.Clear();
+  ws.wrench[kLigamentForce].Clear();
   for (size_t i = 0; i < model.ligaments.size(); ++i) {
     const LigamentBundle& lig = model.ligaments[i];
     const Eigen::Vector3d r_o = PointPosition(ws, lig.origin);
@@ -21,8 +21,8 @@ void ComputeLigaments(const Model& model, Workspace& ws) {
     ws.bundle_strain[i] = (length - lig.law.slack_length_m) / lig.law.slack_length_m;
     ws.bundle_force_N[i] = tension;
     // Tension pulls each end towards the other.
-    ws.wrench_ligament.AddPointForce(lig.origin.body, tension * dir, r_o, ws.body);
-    ws.wrench_ligament.AddPointForce(lig.insertion.body, -tension * dir, r_i, ws.body);
+    ws.wrench[kLigamentForce].AddPointForce(lig.origin.body, tension * dir, r_o, ws.body);
+    ws.wrench[kLigamentForce].AddPointForce(lig.insertion.body, -tension * dir, r_i, ws.body);
   }
 }
 

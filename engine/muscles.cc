@@ -1,5 +1,5 @@
 // (body kinematics, quadriceps_force) => fibre_length, fibre_force, fibre_wrap_angle,
-//                                         wrench_muscle
+//                                         wrench[kMuscleForce], wrench_quadriceps_unit
 //
 // Each fibre carries a fixed share of its group's force (MODEL.md §5.2):
 //   quadriceps    F_Q from the controller (engine/controller.cc)
@@ -17,7 +17,7 @@
 namespace genu {
 
 void ComputeMuscles(const Model& model, Workspace& ws) {
-  ws.wrench_muscle.Clear();
+  ws.wrench[kMuscleForce].Clear();
   ws.wrench_quadriceps_unit.Clear();
   ws.hamstrings_force_N = std::max(0.0, model.hamstrings_force_N(ws.flexion_deg));
   ws.gastrocnemius_force_N = std::max(0.0, model.gastrocnemius_force_N(ws.flexion_deg));
@@ -51,7 +51,7 @@ void ComputeMuscles(const Model& model, Workspace& ws) {
     // the quadriceps, per newton of F_Q into wrench_quadriceps_unit (qacc is linear in F_Q).
     const bool quadriceps = m.group == MuscleGroup::kQuadriceps;
     auto pull = [&](int body, const Eigen::Vector3d& unit_dir, const Eigen::Vector3d& r) {
-      ws.wrench_muscle.AddPointForce(body, force * unit_dir, r, ws.body);
+      ws.wrench[kMuscleForce].AddPointForce(body, force * unit_dir, r, ws.body);
       if (quadriceps) ws.wrench_quadriceps_unit.AddPointForce(body, m.share * unit_dir, r, ws.body);
     };
 

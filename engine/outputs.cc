@@ -213,14 +213,14 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   out("knee_flexion_gravity_N_m", "N m", "generalised force of gravity on knee flexion",
       val([](const Workspace& w) { return w.qfrc_gravity[kKneeFlexion]; }));
   out("knee_flexion_ligament_N_m", "N m", "generalised force of the ligaments on knee flexion",
-      val([](const Workspace& w) { return w.qfrc_ligament[kKneeFlexion]; }));
+      val([](const Workspace& w) { return w.qfrc[kLigamentForce][kKneeFlexion]; }));
   out("knee_flexion_muscle_N_m", "N m", "generalised force of the muscles on knee flexion",
-      val([](const Workspace& w) { return w.qfrc_muscle[kKneeFlexion]; }));
+      val([](const Workspace& w) { return w.qfrc[kMuscleForce][kKneeFlexion]; }));
   out("knee_flexion_contact_N_m", "N m", "generalised force of the contacts on knee flexion",
-      val([](const Workspace& w) { return w.qfrc_contact[kKneeFlexion]; }));
+      val([](const Workspace& w) { return w.qfrc[kContactForce][kKneeFlexion]; }));
   out("knee_flexion_posture_N_m", "N m",
       "generalised force of the hip and ankle posture moments on knee flexion",
-      val([](const Workspace& w) { return w.qfrc_posture[kKneeFlexion]; }));
+      val([](const Workspace& w) { return w.qfrc[kPostureForce][kKneeFlexion]; }));
   out("knee_flexion_weights_N_m", "N m",
       "load of the body's weight on knee flexion: gravity plus the posture moments' share that "
       "holds the weights (their share that holds the muscles' pull on pelvis and foot left out)",
@@ -310,7 +310,7 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
         return 1e3 * (moment / mass - midfoot_x);
       }));
   out("hip_spring_force_z_N", "N", "contralateral hip spring force on the pelvis (ground Z)",
-      val([](const Workspace& w) { return w.hip_spring_force_N.z(); }));
+      val([](const Workspace& w) { return w.wrench[kHipSpringForce].force_N[kPelvis].z(); }));
   vec3("tray_force", "N", "force of the tray on the insert",
        [](const Workspace& w) { return w.tray_force_on_insert_N; });
   vec3("tray_moment", "N_m", "moment of the tray on the insert about the insert origin",

@@ -17,6 +17,15 @@ void BodyWrenches::AddPointForce(int body, const Eigen::Vector3d& f, const Eigen
   moment_N[body] += (r - kin[body].p_NoBo_N).cross(f);
 }
 
+VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const BodyWrenches& w) {
+  VectorQ out = VectorQ::Zero();
+  for (int b = 0; b < kNumBodies; ++b) {
+    out.noalias() += kin[b].J_o.transpose() * w.force_N[b];
+    out.noalias() += kin[b].J_w.transpose() * w.moment_N[b];
+  }
+  return out;
+}
+
 Workspace::Workspace(const Model& model) {
   const size_t nl = model.ligaments.size(), nm = model.muscles.size();
   bundle_length_m.assign(nl, 0.0);
@@ -36,9 +45,8 @@ Workspace::Workspace(const Model& model) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   qacc.setConstant(nan);
   mass_matrix.setConstant(nan);
-  wrench_ligament.Clear();
-  wrench_muscle.Clear();
-  wrench_contact.Clear();
+  for (BodyWrenches& w : wrench) w.Clear();
+  wrench_quadriceps_unit.Clear();
 }
 
 }  // namespace genu

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/force_elements.h"
 #include "engine/model.h"
 
 namespace genu {
@@ -40,6 +41,9 @@ struct BodyWrenches {
                      const std::array<BodyKinematics, kNumBodies>& kin);
 };
 
+// The generalised force of a force system: the sum over bodies of J_o^T F + J_w^T M.
+VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const BodyWrenches& w);
+
 struct Workspace {
   explicit Workspace(const Model& model);
 
@@ -51,30 +55,28 @@ struct Workspace {
   std::array<BodyKinematics, kNumBodies> body;
   double flexion_deg = 0.0;
 
-  // Ligament stage: (q, u) => bundle_length, bundle_force, wrench_ligament.
-  std::vector<double> bundle_length_m, bundle_rate_m_per_s, bundle_strain, bundle_force_N;
-  BodyWrenches wrench_ligament;
+  // Force elements: each writes its force system on the bodies here (engine/force_elements.h)
+  // and its own results below.
+  std::array<BodyWrenches, kNumForceSources> wrench;
 
-  // Muscle stage: (q, u, quadriceps_force) => fibre_force, wrench_muscle.
+  // Ligaments: (q, u) => bundle_length, bundle_force.
+  std::vector<double> bundle_length_m, bundle_rate_m_per_s, bundle_strain, bundle_force_N;
+
+  // Muscles: (q, u, quadriceps_force) => fibre_force.
   double quadriceps_force_N = 0.0;  // controller output, held over a control period
   double hamstrings_force_N = 0.0, gastrocnemius_force_N = 0.0;
   std::vector<double> fibre_length_m, fibre_force_N;
   std::vector<double> fibre_wrap_angle_rad;  // angle wrapped on the fibre's cylinder, 0 if none
-  BodyWrenches wrench_muscle;
-  BodyWrenches wrench_quadriceps_unit;  // the quadriceps' wrenches per newton of F_Q
+  // The quadriceps' force system per newton of F_Q, with its share of the posture couples.
+  BodyWrenches wrench_quadriceps_unit;
 
-  // Contact stage: (q, u) => contact results, wrench_contact.
+  // Articular contact: (q, u) => contact results.
   std::vector<ContactResult> contact;
   std::vector<ContactScratch> contact_scratch;
-  BodyWrenches wrench_contact;
 
-  // Dynamics stage: generalised forces per source, summed in one place (engine/dynamics.cc).
-  VectorQ qfrc_ligament, qfrc_muscle, qfrc_contact, qfrc_gravity, qfrc_bias, qfrc_applied;
-  VectorQ qfrc_hip_spring;             // contralateral hip spring (MODEL.md §5.5)
-  Eigen::Vector3d hip_spring_force_N;  // its force on the pelvis at the hip centre, N
-  VectorQ qfrc_posture;                // hip and ankle posture moments (Model::posture)
-  Eigen::Vector3d hip_moment_N_m;      // on the pelvis from the femur, N m (0 when off)
-  Eigen::Vector3d ankle_moment_N_m;    // on the tibia from the foot, N m (0 when off)
+  // Posture moments (Model::posture), N m (0 when off).
+  Eigen::Vector3d hip_moment_N_m = Eigen::Vector3d::Zero();    // on the pelvis from the femur
+  Eigen::Vector3d ankle_moment_N_m = Eigen::Vector3d::Zero();  // on the tibia from the foot
   // Ground-up loading (Model::load == kGroundReaction, engine/ground_reaction.h): the measured
   // ground reaction now, the knee's load from it bottom-up, and the hip closure on the femur
   // at the hip centre (force N, moment N m about the hip, ground axes).
@@ -82,7 +84,11 @@ struct Workspace {
   KneeLoad knee_load_ground_up;
   Eigen::Vector3d hip_closure_force_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d hip_closure_moment_N_m = Eigen::Vector3d::Zero();
-  VectorQ qfrc_hip_closure;
+
+  // Dynamics: the generalised force of each source and of gravity and inertia, summed in one
+  // place (engine/dynamics.cc), N or N m per coordinate.
+  std::array<VectorQ, kNumForceSources> qfrc;
+  VectorQ qfrc_gravity, qfrc_bias, qfrc_applied;
   VectorQ qfrc_quadriceps_unit;  // generalised force per newton of F_Q (qacc is linear in F_Q)
   MatrixQ mass_matrix;
   Eigen::LLT<MatrixQ> mass_factor;

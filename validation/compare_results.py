@@ -4,7 +4,7 @@
 Every numeric dataset of every HDF5 file in the first directory must exist in the second with
 the same shape and the same bytes, NaNs included; string datasets and attributes must be equal.
 What a run measures of itself (wall and CPU time, provenance: the commit, host, date) is left
-out. Prints one line per difference and a summary; exits 1 when anything differs.
+out, also as a row of an outcome table or a column of a sweep's outcomes. Prints one line per difference and a summary; exits 1 when anything differs.
 
   python3 validation/compare_results.py BEFORE_DIR AFTER_DIR
 """
@@ -25,6 +25,21 @@ def ignored(name):
     return any(word in lower for word in IGNORED)
 
 
+def without_run_measures(obj, name):
+    """A dataset's value, with the rows or columns that name a measure of the run removed: an
+    outcome table's wall_time_s row, a sweep's wall_time_s column of outcomes."""
+    value = obj[()]
+    if value.dtype.names and "name" in value.dtype.names:
+        keep = [not ignored(n.decode() if isinstance(n, bytes) else str(n)) for n in value["name"]]
+        return value[np.array(keep, dtype=bool)]
+    last = name.rsplit("/", 1)[-1]
+    names = obj.parent.get(last + "_names") or obj.parent.get(last.rstrip("s") + "_names")
+    if names is not None and value.ndim == 2 and value.shape[1] == names.shape[0]:
+        keep = [not ignored(n.decode() if isinstance(n, bytes) else str(n)) for n in names[()]]
+        return value[:, np.array(keep, dtype=bool)]
+    return value
+
+
 def items(f):
     out = {}
 
@@ -32,7 +47,7 @@ def items(f):
         if ignored(name):
             return
         if isinstance(obj, h5py.Dataset):
-            out[name] = obj[()]
+            out[name] = without_run_measures(obj, name)
         for key, value in obj.attrs.items():
             if not ignored(key):
                 out[name + "@" + key] = value
@@ -48,8 +63,9 @@ def same(a, b):
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
         return False
-    if a.dtype.kind in "fc":
-        return a.tobytes() == b.tobytes()
+    if a.dtype.kind in "fc" or a.dtype.names:
+        return a.tobytes() == b.tobytes() if not a.dtype.names else all(
+            same(a[n], b[n]) for n in a.dtype.names)
     return np.array_equal(a, b)
 
 

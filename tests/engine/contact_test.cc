@@ -314,12 +314,14 @@ TEST(ArticularContact, BodiesMovingTogetherFeelTheStaticForceAndOppositeWrenches
   ContactScratch scratch(s.cloud);
   const ContactResult still =
       EvaluateContact(s.cloud, s.plane, pair.material, kI, p_c - p_b, kZero, kZero, scratch);
-  const Eigen::Vector3d F = ws.wrench_contact.force_N[kFemur];
+  const Eigen::Vector3d F = ws.wrench[kContactForce].force_N[kFemur];
   EXPECT_TRUE(F.isApprox(still.force_on_cloud_B, 1e-9)) << F.transpose();
-  EXPECT_TRUE((F + ws.wrench_contact.force_N[kInsert]).isZero(1e-9 * F.norm()));
+  EXPECT_TRUE((F + ws.wrench[kContactForce].force_N[kInsert]).isZero(1e-9 * F.norm()));
   // Both moments about the insert's origin: the femur's is about its own origin.
-  const Eigen::Vector3d M_femur_about_b = ws.wrench_contact.moment_N[kFemur] + (p_c - p_b).cross(F);
-  EXPECT_TRUE((M_femur_about_b + ws.wrench_contact.moment_N[kInsert]).isZero(1e-9 * F.norm()));
+  const Eigen::Vector3d M_femur_about_b =
+      ws.wrench[kContactForce].moment_N[kFemur] + (p_c - p_b).cross(F);
+  EXPECT_TRUE(
+      (M_femur_about_b + ws.wrench[kContactForce].moment_N[kInsert]).isZero(1e-9 * F.norm()));
   EXPECT_TRUE(M_femur_about_b.isApprox(still.moment_on_cloud_Bo_B, 1e-9));
 }
 

@@ -87,9 +87,9 @@ void EvaluateReduced(const Model& model, Workspace& ws) {
   ComputeKinematics(model, ws);
   ComputeLigaments(model, ws);
   ComputeMuscles(model, ws);
-  ws.wrench_contact.Clear();
+  ws.wrench[kContactForce].Clear();
   const Attachment at{kPatella, kPatellaForcePoint_P};
-  ws.wrench_contact.AddPointForce(kPatella, kPatellaForce_N, PointPosition(ws, at), ws.body);
+  ws.wrench[kContactForce].AddPointForce(kPatella, kPatellaForce_N, PointPosition(ws, at), ws.body);
   ComputeDynamics(model, ws);
 }
 

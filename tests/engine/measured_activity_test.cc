@@ -228,11 +228,11 @@ TEST(MeasuredActivity, TorsoMassWindowsAndHipSpring) {
   Workspace ws(m);
   ws.q[kKneeTz] += 0.002;
   Forward(m, ws);
-  EXPECT_NEAR(ws.hip_spring_force_N.z(),
-              -2000.0 * (ws.body[kPelvis].p_NoBo_N.z() - m.hip_spring.z0_m), 1e-9);
-  EXPECT_LT(ws.hip_spring_force_N.z(), -1.0);
-  const VectorQ expected = ws.body[kPelvis].J_o.transpose() * ws.hip_spring_force_N;
-  EXPECT_LT((ws.qfrc_hip_spring - expected).norm(), 1e-12);
+  const Eigen::Vector3d spring = ws.wrench[kHipSpringForce].force_N[kPelvis];
+  EXPECT_NEAR(spring.z(), -2000.0 * (ws.body[kPelvis].p_NoBo_N.z() - m.hip_spring.z0_m), 1e-9);
+  EXPECT_LT(spring.z(), -1.0);
+  const VectorQ expected = ws.body[kPelvis].J_o.transpose() * spring;
+  EXPECT_LT((ws.qfrc[kHipSpringForce] - expected).norm(), 1e-12);
   // The pelvis's weight doubles inside the window.
   Workspace w0(m), w1(m);
   w1.time_s = 0.5;

@@ -271,7 +271,7 @@ TEST(Muscles, GeneralisedForcesAreMinusTheGradientOfThePathLengths) {
     plus[j] += h;
     minus[j] -= h;
     const double expected = -(work(plus) - work(minus)) / (2.0 * h);
-    EXPECT_NEAR(ws.qfrc_muscle[j], expected, 1e-5 * std::max(1.0, std::abs(expected)))
+    EXPECT_NEAR(ws.qfrc[kMuscleForce][j], expected, 1e-5 * std::max(1.0, std::abs(expected)))
         << CoordinateName(j);
   }
 }

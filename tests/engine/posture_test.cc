@@ -83,7 +83,7 @@ TEST(PostureMoments, KneeCarriesOnlyTheWeightsAboveItWithTibiaAndPelvisHeld) {
     // No frontal moment of the upper body (double-leg support drops it, see the next test).
     b.model.bodies[kPelvis].p_BoBcm_B.z() = 0.0;
     const Workspace ws = Evaluate(b.model, b.q, 0.0);
-    const VectorQ Q = ws.qfrc_gravity + ws.qfrc_posture;
+    const VectorQ Q = ws.qfrc_gravity + ws.qfrc[kPostureForce];
     for (int i = 0; i < kNq; ++i) {
       const double h = 1e-6;
       VectorQ qp = b.q, qm = b.q;
@@ -131,7 +131,8 @@ TEST(PostureMoments, QuadricepsShareIsLinearAndInTheUnitForce) {
   Bent b = BentModel(70.0);
   const Workspace w0 = Evaluate(b.model, b.q, 1000.0);
   const Workspace w1 = Evaluate(b.model, b.q, 1001.0);
-  const VectorQ dQ = (w1.qfrc_muscle + w1.qfrc_posture) - (w0.qfrc_muscle + w0.qfrc_posture);
+  const VectorQ dQ = (w1.qfrc[kMuscleForce] + w1.qfrc[kPostureForce]) -
+                     (w0.qfrc[kMuscleForce] + w0.qfrc[kPostureForce]);
   EXPECT_LT((dQ - w0.qfrc_quadriceps_unit).norm(), 1e-9 * w0.qfrc_quadriceps_unit.norm());
   // The rectus femoris pulls on the pelvis, so the hip moment changes with F_Q.
   EXPECT_GT((w1.hip_moment_N_m - w0.hip_moment_N_m).norm(), 1e-3);
@@ -140,7 +141,7 @@ TEST(PostureMoments, QuadricepsShareIsLinearAndInTheUnitForce) {
 TEST(PostureMoments, NoneLeavesThePrescriptionToHoldTheBodies) {
   Bent b = BentModel(60.0, {"activity.hip_moment=\"none\"", "activity.ankle_moment=\"none\""});
   const Workspace ws = Evaluate(b.model, b.q, 500.0);
-  EXPECT_EQ(ws.qfrc_posture.norm(), 0.0);
+  EXPECT_EQ(ws.qfrc[kPostureForce].norm(), 0.0);
   EXPECT_EQ(ws.hip_moment_N_m.norm(), 0.0);
   EXPECT_EQ(ws.ankle_moment_N_m.norm(), 0.0);
 }
