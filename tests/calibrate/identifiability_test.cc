@@ -41,9 +41,15 @@ void Synthesise(CalibSpec& spec) {
 }
 
 // Synthesised targets shared by the two identifiability tests (one simulation).
+// The central difference steps 5 % of each stiffness (difference_step = 0.05), not the default
+// 1 %: a 1 % step moves the forces by ~0.3 N, and the adaptive integration leaves ~0.1 N of
+// noise between nearby candidates (its step choices), which misdirects the fit: a change of
+// rounding alone moved the Ceres fit from the truth to 10 % off it. The forces are nearly
+// linear in the stiffnesses, so the wider step costs no accuracy.
 const CalibSpec& SynthesisedSpec() {
   static CalibSpec spec = [] {
     CalibSpec s = ParseCalibSpec(SpecText("ceres", 27.9 * 1.25, 21.1 * 0.75, 60), "calib.toml", "");
+    s.difference_step = 0.05;
     Synthesise(s);
     return s;
   }();
