@@ -58,7 +58,7 @@ VectorQ Bounded(const VectorQ& step) {
   return scale * step;
 }
 
-bool Converged(const VectorQ& r) { return r.cwiseAbs().maxCoeff() < 1.0; }
+bool Converged(const VectorQ& r) { return r.allFinite() && r.cwiseAbs().maxCoeff() < 1.0; }
 
 // Damped Newton at a held flexion (rad) from z (z[0] = F_Q), for at most max_iterations
 // iterations; z and r (its scaled residual) end at the best state found. With
@@ -189,15 +189,15 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   r = Residual(model, ws, z, flexion);  // leave ws at the final state
   result.patella_plausible = plausible;
   result.converged = Converged(r) && plausible;
+  // The largest residuals; a non-finite one (a degenerate state) is reported as NaN, not lost
+  // to std::max.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < kNq; ++i) {
-    if (IsRotation(i)) {
-      result.max_moment_residual_N_m =
-          std::max(result.max_moment_residual_N_m,
-                   std::abs(r[i]) * model.solver.settle_moment_tolerance_N_m);
-    } else {
-      result.max_force_residual_N = std::max(
-          result.max_force_residual_N, std::abs(r[i]) * model.solver.settle_force_tolerance_N);
-    }
+    double& largest = IsRotation(i) ? result.max_moment_residual_N_m : result.max_force_residual_N;
+    const double tolerance = IsRotation(i) ? model.solver.settle_moment_tolerance_N_m
+                                           : model.solver.settle_force_tolerance_N;
+    const double v = std::abs(r[i]) * tolerance;
+    largest = std::isfinite(v) && std::isfinite(largest) ? std::max(largest, v) : nan;
   }
   std::ostringstream msg;
   msg << (result.converged ? "settled" : "not settled") << " after " << result.iterations

@@ -307,6 +307,23 @@ TEST(Settle, TheSettledStateIsInEquilibriumWhenEvaluatedAfresh) {
   }
 }
 
+// A state whose residuals are not finite (here a bundle whose ends coincide, so that its
+// direction is 0/0) is not settled, and its residuals read NaN rather than the largest finite
+// ones: std::max would drop a NaN and report a degenerate state as 0 N, 0 N m.
+TEST(Settle, ANonFiniteResidualIsReportedAsNaNAndNotSettled) {
+  Config c = Config::Defaults();
+  c.MergeToml(
+      "[subject.ligaments.lcl]\ninsertion_body = \"femur\"\n"
+      "insertion_mm = [-2.0, 3.3, 39.5]\n",  // its origin
+      "test", false);
+  const Model m = BuildModel(c);
+  Workspace ws(m);
+  const SettleResult r = Settle(m, ws);
+  EXPECT_FALSE(r.converged) << r.message;
+  EXPECT_TRUE(std::isnan(r.max_force_residual_N) || std::isnan(r.max_moment_residual_N_m))
+      << r.message;
+}
+
 }  // namespace
 }  // namespace genu
 
