@@ -49,7 +49,7 @@ CalibObjective::CalibObjective(const CalibSpec& spec)
       problems.push_back(spec_.source + ": calibrate.targets." + t.name + ".channel = \"" +
                          t.channel +
                          "\": the model records no such channel (genu simulate writes them; "
-                         "docs/results.md lists them)");
+                         "docs/results_schema.md lists them)");
       target_units_.push_back("");
     } else {
       target_units_.push_back(it->units);

@@ -2,9 +2,10 @@
 // ("implant.femur.distal_radius_mm") to values, built by merging TOML texts in order (the
 // embedded defaults in data/, then user files, then --set overrides). The defaults define the
 // schema: a later layer may only set keys that exist, with the same type, so a misspelt key is
-// an error that lists the valid ones. Units live in the key names. docs/configuration.md has
-// the composition rules: section templates selected by `implant.type` and `activity.type`,
-// and the open member sets (ligaments, muscles, wrapping) that a subject file replaces.
+// an error that lists the valid ones. Units live in the key names. The composition rules are in
+// docs/design_rationale.md ("Configuration format"): section templates selected by
+// `implant.type` and `activity.type`, and the open member sets (ligaments, muscles, wrapping)
+// that a subject file replaces.
 #pragma once
 
 #include <Eigen/Core>

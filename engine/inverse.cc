@@ -74,11 +74,6 @@ bool JoinsPatellaAndTibia(const LigamentBundle& b) {
 
 bool NamedPatellar(const LigamentBundle& b) { return b.name.compare(0, 8, "patellar") == 0; }
 
-// Whether bundle b is part of the patellar ligament (inverse.h: SagittalInputFromState).
-bool IsPatellarLigament(const LigamentBundle& b, bool any_named) {
-  return JoinsPatellaAndTibia(b) && (!any_named || NamedPatellar(b));
-}
-
 // A contact result's force on its cloud body and moment about the ground origin, in ground.
 void ContactWrench_N(const Workspace& ws, const ContactPair& pair, const ContactResult& c,
                      Eigen::Vector3d& f_N, Eigen::Vector3d& m_O_N) {
@@ -88,6 +83,18 @@ void ContactWrench_N(const Workspace& ws, const ContactPair& pair, const Contact
 }
 
 }  // namespace
+
+std::vector<bool> PatellarLigamentBundles(const Model& model) {
+  bool any_named = false;
+  for (const LigamentBundle& b : model.ligaments) {
+    if (JoinsPatellaAndTibia(b) && NamedPatellar(b)) any_named = true;
+  }
+  std::vector<bool> out;
+  for (const LigamentBundle& b : model.ligaments) {
+    out.push_back(JoinsPatellaAndTibia(b) && (!any_named || NamedPatellar(b)));
+  }
+  return out;
+}
 
 SagittalInverseResult SolveSagittalInverse(const SagittalInverseInput& in) {
   SagittalInverseResult r;
@@ -178,15 +185,11 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
 
   // Ligaments: the patellar ligament per newton of its tension, and every other bundle's pull
   // on the shank and on the patella.
-  bool any_named = false;
+  const std::vector<bool> patellar = PatellarLigamentBundles(model);
   double pl_tension = 0.0;
   int pl_count = 0;
   for (size_t i = 0; i < model.ligaments.size(); ++i) {
-    const LigamentBundle& b = model.ligaments[i];
-    if (JoinsPatellaAndTibia(b) && NamedPatellar(b)) any_named = true;
-  }
-  for (size_t i = 0; i < model.ligaments.size(); ++i) {
-    if (!IsPatellarLigament(model.ligaments[i], any_named)) continue;
+    if (!patellar[i]) continue;
     pl_tension += ws.bundle_force_N[i];
     ++pl_count;
   }
@@ -196,7 +199,7 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
     const Eigen::Vector3d r_o = PointPosition(ws, b.origin);
     const Eigen::Vector3d r_i = PointPosition(ws, b.insertion);
     const Eigen::Vector3d dir = (r_o - r_i).normalized();  // insertion -> origin
-    if (IsPatellarLigament(b, any_named)) {
+    if (patellar[i]) {
       const double w = pl_tension > 0.0 ? ws.bundle_force_N[i] / pl_tension : 1.0 / pl_count;
       const bool tibia_is_insertion = b.insertion.body == kTibia;
       const Eigen::Vector3d u = tibia_is_insertion ? dir : Eigen::Vector3d(-dir);

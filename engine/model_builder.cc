@@ -33,6 +33,15 @@ int ParseBody(const Config& c, const std::string& path) {
   return kTibia;
 }
 
+MuscleGroup ParseMuscleGroup(const Config& c, const std::string& path) {
+  const std::string group = c.String(path);
+  if (group == "quadriceps") return MuscleGroup::kQuadriceps;
+  if (group == "hamstrings") return MuscleGroup::kHamstrings;
+  if (group == "gastrocnemius") return MuscleGroup::kGastrocnemius;
+  c.Problem(path, "valid groups are quadriceps, hamstrings, gastrocnemius");
+  return MuscleGroup::kQuadriceps;
+}
+
 Polynomial ParsePolynomial(const Config& c, const std::string& path) {
   Polynomial p{c.Numbers(path)};
   if (p.c.empty()) {
@@ -109,16 +118,7 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     const std::string p = "subject.muscles." + name;
     MuscleFibre f;
     f.name = name;
-    const std::string group = c.String(p + ".group");
-    if (group == "quadriceps") {
-      f.group = MuscleGroup::kQuadriceps;
-    } else if (group == "hamstrings") {
-      f.group = MuscleGroup::kHamstrings;
-    } else if (group == "gastrocnemius") {
-      f.group = MuscleGroup::kGastrocnemius;
-    } else {
-      c.Problem(p + ".group", "valid groups are quadriceps, hamstrings, gastrocnemius");
-    }
+    f.group = ParseMuscleGroup(c, p + ".group");
     f.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
     f.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
     f.share = c.Number(p + ".share", 0.0, 1.0);
@@ -133,17 +133,7 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     cyl.body = ParseBody(c, p + ".body");
     cyl.p_BoC_B = c.Vector3(p + ".center_mm") * kMm;
     cyl.radius_m = c.Number(p + ".radius_mm", 1.0, 200.0) * kMm;
-    const std::string group = c.String(p + ".group");
-    MuscleGroup g = MuscleGroup::kQuadriceps;
-    if (group == "quadriceps") {
-      g = MuscleGroup::kQuadriceps;
-    } else if (group == "hamstrings") {
-      g = MuscleGroup::kHamstrings;
-    } else if (group == "gastrocnemius") {
-      g = MuscleGroup::kGastrocnemius;
-    } else {
-      c.Problem(p + ".group", "valid groups are quadriceps, hamstrings, gastrocnemius");
-    }
+    const MuscleGroup g = ParseMuscleGroup(c, p + ".group");
     m.wrap_cylinders.push_back(cyl);
     for (MuscleFibre& f : m.muscles) {
       if (f.group == g) f.wrap_cylinder = static_cast<int>(m.wrap_cylinders.size()) - 1;
