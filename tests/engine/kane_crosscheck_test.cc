@@ -1,6 +1,6 @@
 // The checks of the equations of motion that MODEL.md §4 asks for, on knees built inline:
-//   - a reduced planar knee against an independent derivation with SymPy's KanesMethod
-//     (tests/engine/kane_reference.py), to round-off;
+//   - the spatial knee, all 12 coordinates, against an independent derivation with SymPy's
+//     KanesMethod (tests/engine/kane_reference.py), to round-off;
 //   - the mass matrix: symmetric, positive definite, the Hessian of the kinetic energy;
 //   - the bias and gravity forces against Lagrange's equations by finite differences of T, V;
 //   - a conservative knee (ligaments without damping, a constant quadriceps force, gravity)
@@ -34,9 +34,6 @@
 
 namespace genu {
 namespace {
-
-// The free coordinates of the reduced planar knee, in the order of kane_reference.py.
-constexpr std::array<int, 6> kPlanar = {kKneeFlexion, kKneeTx, kKneeTy, kPfFlexion, kPfTx, kPfTy};
 
 Eigen::Matrix3d Inertia(double xx, double yy, double zz, double xy, double yz, double zx) {
   Eigen::Matrix3d I;
@@ -83,7 +80,7 @@ const Eigen::Vector3d kPatellaForce_N(-100.0, 50.0, 10.0);
 const Eigen::Vector3d kPatellaForcePoint_P(0.005, 0.02, 0.001);
 
 // Kinematics and dynamics of ws's state with only gravity and the patella force applied.
-void EvaluateReduced(const Model& model, Workspace& ws) {
+void EvaluateGravityAndPatellaForce(const Model& model, Workspace& ws) {
   ComputeKinematics(model, ws);
   ComputeLigaments(model, ws);
   ComputeMuscles(model, ws);
@@ -118,11 +115,11 @@ std::string Json(const BodyInertia& b) {
          ", \"inertia_Bcm_B\": " + Json(b.inertia_Bcm_B) + "}";
 }
 
-struct PlanarState {
-  std::array<double, 6> q, u;
+struct State {
+  VectorQ q, u;
 };
 
-std::string ReferenceInput(const Model& m, const std::vector<PlanarState>& states) {
+std::string ReferenceInput(const Model& m, const std::vector<State>& states) {
   const Eigen::Vector3d p_ankle_N = m.p_NoGround_N - m.p_FootoGround_Foot;  // foot fixed
   std::string s = "{\"gravity_N\": " + Json(m.gravity_N);
   s += ", \"p_ankle_N\": " + Json(p_ankle_N);
@@ -143,8 +140,8 @@ std::string ReferenceInput(const Model& m, const std::vector<PlanarState>& state
        ", \"p_P\": " + Json(kPatellaForcePoint_P) + "}";
   s += ", \"states\": [";
   for (size_t k = 0; k < states.size(); ++k) {
-    const std::vector<double> q(states[k].q.begin(), states[k].q.end());
-    const std::vector<double> u(states[k].u.begin(), states[k].u.end());
+    const std::vector<double> q(states[k].q.data(), states[k].q.data() + kNq);
+    const std::vector<double> u(states[k].u.data(), states[k].u.data() + kNq);
     s += (k ? ", " : "") + std::string("{\"q\": ") + Json(q) + ", \"u\": " + Json(u) + "}";
   }
   return s + "]}\n";
@@ -208,60 +205,59 @@ double VectorError(const Vector& a, const Vector& b, const Matrix& M) {
   return (a - b).cwiseProduct(d).cwiseAbs().maxCoeff() / b.cwiseProduct(d).cwiseAbs().maxCoeff();
 }
 
-TEST(KaneCrossCheck, ReducedKneeMatchesSympyKanesMethod) {
+TEST(KaneCrossCheck, SpatialKneeMatchesSympyKanesMethod) {
   if (!SympyAvailable()) {
     GTEST_SKIP() << "GENU_PYTHON ('" << GENU_PYTHON << "') cannot import sympy and numpy";
   }
-  const Model model = BodiesModel();
+  Model model = BodiesModel();
+  // Every inertia off-diagonal in its own frame, the insert's too.
+  model.bodies[kInsert].inertia_Bcm_B = Inertia(2e-5, 4e-5, 2e-5, 3e-6, -2e-6, 1e-6);
 
-  // Seeded random planar states over a knee's range; the locked coordinates stay at zero.
+  // Seeded random states over a knee's range, away from the planar ones: every angle,
+  // translation and speed is nonzero, of either sign where a knee takes both.
   std::mt19937 rng(20240611);
   auto uniform = [&](double lo, double hi) {
     return std::uniform_real_distribution<double>(lo, hi)(rng);
   };
-  std::vector<PlanarState> states(8);
-  for (PlanarState& s : states) {
-    s.q = {uniform(0.05, 1.9), uniform(-0.02, 0.02), uniform(0.0, 0.04),
-           uniform(-0.6, 0.6), uniform(0.02, 0.06),  uniform(-0.02, 0.03)};
-    s.u = {uniform(-3.0, 3.0), uniform(-0.3, 0.3), uniform(-0.3, 0.3),
-           uniform(-3.0, 3.0), uniform(-0.3, 0.3), uniform(-0.3, 0.3)};
+  auto signed_uniform = [&](double lo, double hi) {
+    const double magnitude = uniform(lo, hi);
+    return uniform(0.0, 1.0) < 0.5 ? -magnitude : magnitude;
+  };
+  std::vector<State> states(8);
+  for (State& s : states) {
+    s.q << uniform(0.1, 1.9), signed_uniform(0.05, 0.2), signed_uniform(0.05, 0.4),
+        signed_uniform(0.003, 0.02), uniform(0.005, 0.04), signed_uniform(0.002, 0.01),
+        signed_uniform(0.1, 0.6), signed_uniform(0.05, 0.3), signed_uniform(0.05, 0.3),
+        uniform(0.02, 0.06), signed_uniform(0.005, 0.03), signed_uniform(0.002, 0.01);
+    for (int i = 0; i < kNq; ++i) {
+      s.u[i] = i % 6 < 3 ? signed_uniform(0.5, 3.0) : signed_uniform(0.05, 0.3);
+    }
   }
 
   const std::string output = RunReference(ReferenceInput(model, states));
   ASSERT_FALSE(output.empty()) << "tests/engine/kane_reference.py failed";
   const std::vector<double> numbers = ResultNumbers(output);
-  ASSERT_EQ(numbers.size(), states.size() * 42);
+  constexpr int kPerState = kNq * kNq + kNq;
+  ASSERT_EQ(numbers.size(), states.size() * kPerState);
 
   double worst_M = 0.0, worst_f = 0.0;
   Workspace ws(model);
   for (size_t k = 0; k < states.size(); ++k) {
-    ws.q.setZero();
-    ws.u.setZero();
-    for (int r = 0; r < 6; ++r) {
-      ws.q[kPlanar[r]] = states[k].q[r];
-      ws.u[kPlanar[r]] = states[k].u[r];
-    }
-    EvaluateReduced(model, ws);
-    const VectorQ f_full = ws.qfrc_applied - ws.qfrc_bias;
-    Eigen::Matrix<double, 6, 6> M_genu, M_ref;
-    Eigen::Matrix<double, 6, 1> f_genu, f_ref;
-    const double* ref = numbers.data() + 42 * k;
-    for (int r = 0; r < 6; ++r) {
-      for (int c = 0; c < 6; ++c) {
-        M_genu(r, c) = ws.mass_matrix(kPlanar[r], kPlanar[c]);
-        M_ref(r, c) = ref[6 * r + c];
-      }
-      f_genu[r] = f_full[kPlanar[r]];
-      f_ref[r] = ref[36 + r];
-    }
-    const double e_M = MatrixError(M_genu, M_ref);
+    ws.q = states[k].q;
+    ws.u = states[k].u;
+    EvaluateGravityAndPatellaForce(model, ws);
+    const VectorQ f_genu = ws.qfrc_applied - ws.qfrc_bias;
+    const double* ref = numbers.data() + kPerState * k;
+    const MatrixQ M_ref = Eigen::Map<const Eigen::Matrix<double, kNq, kNq, Eigen::RowMajor>>(ref);
+    const VectorQ f_ref = Eigen::Map<const VectorQ>(ref + kNq * kNq);
+    const double e_M = MatrixError(ws.mass_matrix, M_ref);
     const double e_f = VectorError(f_genu, f_ref, M_ref);
     worst_M = std::max(worst_M, e_M);
     worst_f = std::max(worst_f, e_f);
-    // Round-off is ~1e-14 (docs/dynamics.md); 1e-12 leaves two orders for other compilers and
-    // catches an inertia rotated the wrong way (2.4e-10 in the audit's mutation).
-    EXPECT_LT(e_M, 1e-12) << "state " << k << "\ngenu\n" << M_genu << "\nsympy\n" << M_ref;
-    EXPECT_LT(e_f, 1e-12) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
+    // Round-off is ~1e-15 (docs/dynamics.md); 1e-13 leaves two orders for other compilers and
+    // libraries.
+    EXPECT_LT(e_M, 1e-13) << "state " << k << "\ngenu\n" << ws.mass_matrix << "\nsympy\n" << M_ref;
+    EXPECT_LT(e_f, 1e-13) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
                           << f_ref.transpose();
   }
   RecordProperty("worst_mass_matrix_rel", Json(worst_M));
@@ -379,9 +375,9 @@ TEST(Dynamics, MassMatrixIsSymmetricPositiveDefiniteAndMatchesKineticEnergy) {
 TEST(Dynamics, BiasAndGravityForcesMatchLagrangesEquations) {
   // Lagrange's equations from the kinetic energy alone: with p = dT/du,
   //   qfrc_bias = d/dt p (at zero qddot) - dT/dq,   qfrc_gravity = -dV_g/dq,
-  // all by central differences of T and V_g in 3D, with the foot moving. The gyroscopic terms
-  // w x I w do no work, so the energy test cannot see them and the planar Kane check has
-  // w parallel to Z; this test does.
+  // all by central differences of T and V_g in 3D, with the foot moving (the Kane check keeps
+  // it fixed). The gyroscopic terms w x I w do no work, so the energy test cannot see them;
+  // this test and the Kane check do.
   const Model model = FullModel(/*foot_moves=*/true);
   Workspace ws(model);
   auto kinetic = [&](const VectorQ& q, const VectorQ& u) {
