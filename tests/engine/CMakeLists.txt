@@ -17,6 +17,7 @@ genu_test(engine_tests
     measured_activity_test.cc
     polynomial_surface_test.cc
     posture_test.cc
+    simulate_guards_test.cc
     time_series_test.cc
     trial_table_test.cc
     stl_test.cc
