@@ -3,11 +3,11 @@
 //   - a massless patella (mass fraction 0, so no inertia either): the mass matrix is singular,
 //     the accelerations are not finite from the first evaluation, and the integrator refuses
 //     to start (non-finite, at t = 0);
-//   - a patella of 1e-30 of the body mass under the explicit method: on a 7e-29 kg body the
+//   - a patella of 1e-30 of the body mass under the explicit method: on an 8e-29 kg body the
 //     patellar ligament and the contact make modes so stiff that every trial step overflows,
 //     down to steps below 1e-10 s (non-finite);
 //   - a patella of 1e-20 of the body mass under the default ROS2: what settling leaves on it
-//     (0.4 N and 1e-3 N m, within its tolerances) accelerates a 7e-19 kg body at up to
+//     (0.4 N and 1e-3 N m, within its tolerances) accelerates an 8e-19 kg body at up to
 //     1e19 rad/s^2, and the error control asks for steps below 1e-12 s (step too small;
 //     without the guard the step recovers and the run completes).
 // Each run settles first, so the failure is the integration's. Each ends with its status, a
