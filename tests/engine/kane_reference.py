@@ -154,13 +154,19 @@ def derive(p):
     return compile_numeric(list(q) + list(u) + list(angles), list(M) + list(f)), T.dcm(I), R_TI
 
 
+class DoublePrinter(PythonCodePrinter):
+    # Every constant with the 17 digits that give back its double (sympy prints 15).
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+
 def compile_numeric(args, exprs):
     """A Python function of args returning the values of exprs, through their common
     subexpressions (lambdify would also print every expression whole for its docstring)."""
     names = [sp.Symbol('a%d' % i) for i in range(len(args))]
     exprs = [sp.sympify(e).xreplace(dict(zip(args, names))) for e in exprs]
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols('c'))
-    printer = PythonCodePrinter()
+    printer = DoublePrinter()
     lines = ['def evaluate(%s):' % ', '.join(map(str, names))]
     lines += ['    %s = %s' % (s, printer.doprint(e)) for s, e in replacements]
     lines += ['    return [%s]' % ', '.join(printer.doprint(e) for e in reduced)]
