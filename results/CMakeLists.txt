@@ -1,5 +1,6 @@
 # results: the HDF5 schema, derived outcomes, reports and plots.
 add_library(genu_results
+  durable.cc
   geometry_export.cc
   h5.cc
   report.cc

@@ -32,6 +32,17 @@ enum class Mode { kCreate, kReadOnly, kReadWrite };
 
 // Opens or creates a file; throws std::runtime_error naming the path on failure.
 Handle OpenFile(const std::string& path, Mode mode);
+// Flushes every buffer of an open file to the operating system; throws naming the file (and
+// the system's reason, e.g. "No space left on device") when a write fails.
+void FlushFile(hid_t file);
+
+// Where an object is, for messages: "FILE: /group/name" (name below `parent` when given).
+std::string Where(hid_t parent, const std::string& name = "");
+// Throws std::runtime_error "FILE: /path: WHAT".
+[[noreturn]] void Fail(hid_t parent, const std::string& name, const std::string& what);
+// Throws "FILE: cannot WHAT /path" with the system's reason from HDF5's error stack when `status`
+// is negative; returns it otherwise.
+hid_t Check(hid_t status, hid_t parent, const std::string& name, const std::string& what);
 // Opens group `path` below `parent`, creating it (and missing parents) when create is true.
 Handle OpenGroup(hid_t parent, const std::string& path, bool create);
 bool Exists(hid_t parent, const std::string& path);
@@ -41,8 +52,21 @@ void WriteChannel(hid_t parent, const std::string& name, std::span<const double>
                   const std::string& units, const std::string& description);
 std::vector<double> ReadChannel(hid_t parent, const std::string& name);
 
+// Opens dataset `name` below parent; throws naming file and dataset when it is missing.
+Handle OpenDataset(hid_t parent, const std::string& name);
+// The dimensions of a dataset (empty for a scalar); throws naming file and dataset when missing.
+std::vector<hsize_t> Shape(hid_t parent, const std::string& name);
+// Checks dataset `name` against the dimensions `expected` before anything reads it; throws
+// "FILE: /path: shape [12], expected [10] (RULE)" otherwise.
+void RequireShape(hid_t parent, const std::string& name, const std::vector<hsize_t>& expected,
+                  const std::string& rule);
+std::string ShapeText(const std::vector<hsize_t>& dims);
+
 void WriteStringAttribute(hid_t object, const std::string& name, const std::string& value);
 std::string ReadStringAttribute(hid_t object, const std::string& name);
+// Checks the string attribute `name` of `object` equals `expected`; throws naming the file, the
+// attribute, its value and the value this build reads otherwise.
+void RequireStringAttribute(hid_t object, const std::string& name, const std::string& expected);
 
 // The HDF5 library version, e.g. "1.10.8".
 std::string LibraryVersion();

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "engine/version.h"
+#include "results/durable.h"
 #include "results/h5.h"
 
 namespace genu {
@@ -25,19 +26,24 @@ void WriteText(hid_t parent, const std::string& name, const std::string& text) {
   H5Tset_size(type.id(), std::max<size_t>(text.size(), 1));
   H5Tset_cset(type.id(), H5T_CSET_UTF8);
   h5::Handle space(H5Screate(H5S_SCALAR));
-  h5::Handle set(H5Dcreate2(parent, name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
+  h5::Handle set(h5::Check(H5Dcreate2(parent, name.c_str(), type.id(), space.id(), H5P_DEFAULT,
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           parent, name, "create the dataset"));
   const std::string padded = text.empty() ? std::string(1, '\0') : text;
-  H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data());
+  h5::Check(H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()), parent,
+            name, "write the dataset");
 }
 
 std::string ReadText(hid_t parent, const std::string& name) {
-  h5::Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: no dataset " + name);
+  h5::RequireShape(parent, name, {}, "one text");
+  h5::Handle set = h5::OpenDataset(parent, name);
   h5::Handle type(H5Dget_type(set.id()));
+  if (H5Tget_class(type.id()) != H5T_STRING || H5Tis_variable_str(type.id()) > 0) {
+    h5::Fail(parent, name, "not a fixed-length string");
+  }
   std::string out(H5Tget_size(type.id()), '\0');
-  H5Dread(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  h5::Check(H5Dread(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), parent, name,
+            "read the dataset");
   const size_t nul = out.find('\0');
   if (nul != std::string::npos) out.resize(nul);
   return out;
@@ -62,9 +68,8 @@ h5::Handle CreateOrderedGroup(hid_t parent, const std::string& path) {
   H5Pset_link_creation_order(gcpl.id(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
   h5::Handle lcpl(H5Pcreate(H5P_LINK_CREATE));
   H5Pset_create_intermediate_group(lcpl.id(), 1);
-  h5::Handle g(H5Gcreate2(parent, path.c_str(), lcpl.id(), gcpl.id(), H5P_DEFAULT));
-  if (!g.valid()) throw std::runtime_error("HDF5: cannot create group " + path);
-  return g;
+  return h5::Handle(h5::Check(H5Gcreate2(parent, path.c_str(), lcpl.id(), gcpl.id(), H5P_DEFAULT),
+                              parent, path, "create the group"));
 }
 
 std::vector<std::string> OrderedMembers(hid_t group) {
@@ -98,10 +103,24 @@ void WriteOutcomeTable(hid_t parent, const std::vector<Outcome>& outcomes) {
   H5Tinsert(type.id(), "units", HOFFSET(Row, units), text.id());
   const hsize_t n = rows.size();
   h5::Handle space(H5Screate_simple(1, &n, nullptr));
-  h5::Handle set(H5Dcreate2(parent, "outcome_table", type.id(), space.id(), H5P_DEFAULT,
-                            H5P_DEFAULT, H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: cannot create dataset outcome_table");
-  if (n > 0) H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data());
+  h5::Handle set(h5::Check(H5Dcreate2(parent, "outcome_table", type.id(), space.id(), H5P_DEFAULT,
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           parent, "outcome_table", "create the dataset"));
+  if (n > 0) {
+    h5::Check(H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), parent,
+              "outcome_table", "write the dataset");
+  }
+}
+
+// Opens a result file for reading: a genu result file of the schema this build reads.
+h5::Handle OpenResultFile(const std::string& path) {
+  h5::Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
+  if (!h5::Exists(file.id(), "runs")) {
+    throw std::runtime_error(path + ": not a genu result file (no /runs group)");
+  }
+  h5::RequireStringAttribute(file.id(), "format", "genu-results");
+  h5::RequireStringAttribute(file.id(), "schema_version", std::to_string(kResultsSchemaVersion));
+  return file;
 }
 
 }  // namespace
@@ -150,8 +169,10 @@ const Channel* RunRecord::Find(const std::string& channel) const {
   return nullptr;
 }
 
-void WriteSingleRun(const std::string& path, const SimulationResult& result, const Config& config,
-                    const Provenance& provenance) {
+namespace {
+
+void WriteRunFile(const std::string& path, const SimulationResult& result, const Config& config,
+                  const Provenance& provenance) {
   h5::Handle file = h5::OpenFile(path, h5::Mode::kCreate);
   h5::WriteStringAttribute(file.id(), "format", "genu-results");
   h5::WriteStringAttribute(file.id(), "schema_version", std::to_string(kResultsSchemaVersion));
@@ -163,7 +184,7 @@ void WriteSingleRun(const std::string& path, const SimulationResult& result, con
   h5::Handle channels = CreateOrderedGroup(group.id(), "channels");
   for (const Channel& c : result.channels) {
     h5::WriteChannel(channels.id(), c.name, c.values, c.units, c.description);
-    h5::Handle set(H5Dopen2(channels.id(), c.name.c_str(), H5P_DEFAULT));
+    h5::Handle set = h5::OpenDataset(channels.id(), c.name);
     // Every channel shares the time axis; flexion and activity % are alternative axes.
     h5::WriteStringAttribute(set.id(), "axis", "time_s");
   }
@@ -185,37 +206,70 @@ void WriteSingleRun(const std::string& path, const SimulationResult& result, con
   h5::WriteStringAttribute(prov.id(), "host", provenance.host);
   h5::WriteStringAttribute(prov.id(), "start_time_utc", provenance.start_time_utc);
   h5::WriteStringAttribute(prov.id(), "wall_time_s", std::to_string(provenance.wall_time_s));
-  H5Fflush(file.id(), H5F_SCOPE_GLOBAL);
+  h5::FlushFile(file.id());
+}
+
+}  // namespace
+
+void WriteSingleRun(const std::string& path, const SimulationResult& result, const Config& config,
+                    const Provenance& provenance) {
+  WriteDurably(
+      path, [&](const std::string& tmp) { WriteRunFile(tmp, result, config, provenance); },
+      [&](const std::string& tmp) {
+        const RunRecord back = ReadRun(tmp, "000000");
+        if (back.channels.size() != result.channels.size() ||
+            back.outcomes.size() != result.outcomes.size()) {
+          throw std::runtime_error(tmp +
+                                   ": reads back with another number of channels or outcomes");
+        }
+      });
 }
 
 std::vector<std::string> ListRuns(const std::string& path) {
-  h5::Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
-  if (!h5::Exists(file.id(), "runs")) {
-    throw std::runtime_error(path + ": not a genu result file (no /runs group)");
-  }
+  h5::Handle file = OpenResultFile(path);
   h5::Handle runs = h5::OpenGroup(file.id(), "runs", false);
   return Members(runs.id());
 }
 
+bool IsResultFile(const std::string& path) {
+  try {
+    h5::Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
+    return h5::ReadStringAttribute(file.id(), "format") == "genu-results";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 RunRecord ReadRun(const std::string& path, const std::string& run_name) {
-  h5::Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
+  h5::Handle file = OpenResultFile(path);
   h5::Handle group = h5::OpenGroup(file.id(), RunGroup(run_name), false);
   RunRecord r;
   r.name = run_name;
   r.status = h5::ReadStringAttribute(group.id(), "status");
   r.reason = h5::ReadStringAttribute(group.id(), "reason");
   h5::Handle channels = h5::OpenGroup(group.id(), "channels", false);
+  // Every channel is sampled on the same instants: all have the length of the first.
+  std::string first;
+  std::vector<hsize_t> samples;
   for (const std::string& name : OrderedMembers(channels.id())) {
-    h5::Handle set(H5Dopen2(channels.id(), name.c_str(), H5P_DEFAULT));
+    const std::vector<hsize_t> dims = h5::Shape(channels.id(), name);
+    if (first.empty()) {
+      first = name;
+      samples = dims;
+    }
+    h5::RequireShape(channels.id(), name, samples,
+                     "every channel has the samples of the run's first channel, " + first);
+    h5::Handle set = h5::OpenDataset(channels.id(), name);
     r.channels.push_back({name, h5::ReadStringAttribute(set.id(), "units"),
                           h5::ReadStringAttribute(set.id(), "description"),
                           h5::ReadChannel(channels.id(), name)});
   }
   h5::Handle outcomes = h5::OpenGroup(group.id(), "outcomes", false);
   for (const std::string& name : OrderedMembers(outcomes.id())) {
-    h5::Handle set(H5Dopen2(outcomes.id(), name.c_str(), H5P_DEFAULT));
+    h5::RequireShape(outcomes.id(), name, {1}, "an outcome is one value");
+    h5::Handle set = h5::OpenDataset(outcomes.id(), name);
     const std::vector<double> v = h5::ReadChannel(outcomes.id(), name);
-    r.outcomes.push_back({name, v.empty() ? 0.0 : v[0], h5::ReadStringAttribute(set.id(), "units"),
+    r.outcomes.push_back({name, v[0], h5::ReadStringAttribute(set.id(), "units"),
                           h5::ReadStringAttribute(set.id(), "description")});
   }
   h5::Handle cfg = h5::OpenGroup(group.id(), "config", false);
@@ -229,7 +283,12 @@ RunRecord ReadRun(const std::string& path, const std::string& run_name) {
   p.dependencies = h5::ReadStringAttribute(prov.id(), "dependencies");
   p.host = h5::ReadStringAttribute(prov.id(), "host");
   p.start_time_utc = h5::ReadStringAttribute(prov.id(), "start_time_utc");
-  p.wall_time_s = std::stod(h5::ReadStringAttribute(prov.id(), "wall_time_s"));
+  const std::string wall = h5::ReadStringAttribute(prov.id(), "wall_time_s");
+  char* end = nullptr;
+  p.wall_time_s = std::strtod(wall.c_str(), &end);
+  if (wall.empty() || *end != '\0') {
+    h5::Fail(prov.id(), "", "attribute wall_time_s = \"" + wall + "\" is not a number");
+  }
   return r;
 }
 

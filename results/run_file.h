@@ -39,12 +39,18 @@ struct RunRecord {
   const Channel* Find(const std::string& channel) const;
 };
 
-// Creates (or truncates) `path` and writes one run; throws std::runtime_error naming the
-// path when the file cannot be written.
+// Writes one run to `path`, replacing it whole or not at all (results/durable.h); throws
+// std::runtime_error naming the path when the file cannot be written (DiskFullError when the
+// disk is full).
 void WriteSingleRun(const std::string& path, const SimulationResult& result, const Config& config,
                     const Provenance& provenance);
 
+// Both check the file's format and schema version and every dataset's shape before reading
+// (channels of one run share their length; an outcome is one value), and throw
+// std::runtime_error naming the file, the dataset and the rule broken.
 std::vector<std::string> ListRuns(const std::string& path);
+// Whether `path` is an HDF5 file whose format attribute says genu-results (of any schema).
+bool IsResultFile(const std::string& path);
 RunRecord ReadRun(const std::string& path, const std::string& run_name);
 
 }  // namespace genu

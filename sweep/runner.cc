@@ -7,6 +7,7 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "engine/model_builder.h"
+#include "results/durable.h"
 #include "results/run_file.h"
 #include "sweep/journal.h"
 #include "sweep/parallel.h"
@@ -26,19 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void SyncFile(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-}
-
-void SyncDirectoryOf(const std::string& path) {
-  fs::path dir = fs::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  SyncFile(dir.string());
-}
+// The journal of a sweep names it: its kind and the sweep's identity and shard.
+constexpr const char* kSweepJournalKind = "genu-sweep-journal-1";
 
 // Stores records into a file in batches of 64 (bounded memory, few HDF5 opens).
 class BatchedWriter {
@@ -61,17 +52,34 @@ class BatchedWriter {
   std::vector<VariantRecord> batch_;
 };
 
-// Replaces `path` atomically by a copy with the journal's records stored: the file on disk is
-// always either the previous complete file or the new one.
-void Checkpoint(const std::string& path, const std::string& journal_path) {
-  const std::string tmp = path + ".checkpoint";
-  fs::copy_file(path, tmp, fs::copy_options::overwrite_existing);
-  BatchedWriter out(tmp);
-  Journal::Replay(journal_path, [&](VariantRecord&& r) { out.Add(std::move(r)); });
-  out.Flush();
-  SyncFile(tmp);
-  fs::rename(tmp, path);
-  SyncDirectoryOf(path);
+// Replaces `path` by a copy with the journal's records stored, through WriteDurably: the file on
+// disk is always either the previous complete file or the new one, read back and checked.
+void Checkpoint(const std::string& path, const std::string& journal_path,
+                const std::string& journal_identity) {
+  std::vector<std::pair<std::uint64_t, int>> stored;  // (variant, status code)
+  WriteDurably(
+      path,
+      [&](const std::string& tmp) {
+        stored.clear();
+        fs::copy_file(path, tmp, fs::copy_options::overwrite_existing);
+        BatchedWriter out(tmp);
+        Journal::ReplayNamed(journal_path, kSweepJournalKind, journal_identity,
+                             [&](VariantRecord&& r) {
+                               stored.emplace_back(r.index, r.status_code);
+                               out.Add(std::move(r));
+                             });
+        out.Flush();
+      },
+      [&](const std::string& tmp) {
+        const SweepState back = ReadSweepState(tmp);
+        for (const auto& [index, code] : stored) {
+          if (back.status_code.at(index) != code) {
+            throw std::runtime_error(
+                tmp + ": variant " + std::to_string(index) + " reads back with status code " +
+                std::to_string(back.status_code[index]) + ", not " + std::to_string(code));
+          }
+        }
+      });
 }
 
 std::string ProvenanceText(const std::string& start) {
@@ -143,13 +151,22 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   const std::string identity = Fnv1a64(spec.text + "\n" + base.ToToml());
   const std::string journal_path = o.output + ".journal";
 
+  const std::string journal_identity = identity + " shard " + shard;
+
   SweepTransport* net = o.transport;
   const int rank = net ? net->rank() : 0, ranks = net ? net->ranks() : 1;
   if (rank > 0) return RunRemoteShare(spec, o, base, layout, rows, shared, *net);
 
+  // One writer per output: a second sweep on the same file is refused here.
+  const OutputLock lock(o.output);
   // Resume a file of the same sweep, or start a new one.
   std::vector<bool> done(rows.size(), false);
   SweepProgress progress;
+  if (!fs::exists(o.output) && fs::exists(journal_path)) {
+    throw ConfigError(journal_path + ": a journal without its sweep file " + o.output +
+                      " (left after the file was removed?): its variants cannot be placed; "
+                      "remove the journal to start again");
+  }
   if (fs::exists(o.output)) {
     if (!IsSweepFile(o.output)) {
       throw ConfigError(o.output + ": exists and is not a genu sweep file (choose another output)");
@@ -160,9 +177,14 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
                         c.shard + "; this one " + identity + ", shard " + shard +
                         "): choose another output or remove it");
     }
+    if (c.status_code.size() != rows.size()) {
+      throw ConfigError(o.output + ": holds " + std::to_string(c.status_code.size()) +
+                        " variants, but the sweep has " + std::to_string(rows.size()) +
+                        ": a damaged file; choose another output or remove it");
+    }
     // Variants finished after the last checkpoint of the interrupted run.
     if (fs::exists(journal_path)) {
-      Checkpoint(o.output, journal_path);
+      Checkpoint(o.output, journal_path, journal_identity);
       c = ReadSweepState(o.output);
     }
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -185,11 +207,13 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     for (const Factor& f : spec.factors) h.factor_names.push_back(f.path);
     h.factors = rows;
     h.layout = layout;
-    const std::string tmp = o.output + ".checkpoint";
-    CreateSweepFile(tmp, h);
-    SyncFile(tmp);
-    fs::rename(tmp, o.output);
-    SyncDirectoryOf(o.output);
+    WriteDurably(
+        o.output, [&](const std::string& tmp) { CreateSweepFile(tmp, h); },
+        [&](const std::string& tmp) {
+          if (ReadSweepState(tmp).status_code.size() != rows.size()) {
+            throw std::runtime_error(tmp + ": reads back with another number of variants");
+          }
+        });
   }
   std::vector<std::uint64_t> pending;
   for (std::uint64_t i = 0; i < rows.size(); ++i) {
@@ -207,7 +231,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   const int threads = o.threads > 0 ? o.threads : oneapi::tbb::info::default_concurrency();
   oneapi::tbb::concurrent_bounded_queue<std::optional<std::string>> queue;
   queue.set_capacity(2 * threads);
-  Journal journal(journal_path);
+  Journal journal(journal_path, kSweepJournalKind, journal_identity);
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -235,8 +259,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
         // file costs O(file), so this keeps the total copying linear in the sweep's size.
         if (progress.elapsed_s - last_checkpoint >= o.checkpoint_interval_s ||
             journal.bytes() >= std::max<std::uint64_t>(1 << 20, file_bytes / 4)) {
-          Checkpoint(o.output, journal.path());
-          journal.Clear();
+          Checkpoint(o.output, journal.path(), journal_identity);
+          journal.Clear();  // only once the file holds every record
           file_bytes = fs::file_size(o.output);
           last_checkpoint = progress.elapsed_s;
         }
@@ -262,9 +286,19 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   if (receiver.joinable()) receiver.join();
   queue.push(std::nullopt);
   writer.join();
-  if (writer_error) std::rethrow_exception(writer_error);
+  try {
+    if (writer_error) std::rethrow_exception(writer_error);
+    Checkpoint(o.output, journal.path(), journal_identity);
+  } catch (const std::exception& e) {
+    // The journal holds every variant finished since the last checkpoint: nothing is lost.
+    const std::string keep = std::string(e.what()) + "\nthe journal " + journal.path() +
+                             " keeps every finished variant: run the same command again to "
+                             "resume" +
+                             (dynamic_cast<const DiskFullError*>(&e) ? " once space is freed" : "");
+    if (dynamic_cast<const DiskFullError*>(&e)) throw DiskFullError(keep);
+    throw std::runtime_error(keep);
+  }
   interrupted = progress.done < progress.total;
-  Checkpoint(o.output, journal.path());
   journal.Clear();
   fs::remove(journal.path());
   progress.elapsed_s = seconds();
@@ -274,7 +308,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
 void MergeSweepFiles(const std::vector<std::string>& inputs, const std::string& output) {
   if (inputs.empty()) throw ConfigError("genu merge: no input files");
   std::vector<SweepContents> shards;
-  for (const std::string& in : inputs) {
+  for (size_t s = 0; s < inputs.size(); ++s) {
+    const std::string& in = inputs[s];
     if (!IsSweepFile(in)) throw ConfigError(in + ": not a genu sweep file");
     shards.push_back(ReadSweepFile(in));  // the header, to write the merged file's
     if (shards.back().header.identity != shards.front().header.identity) {
@@ -282,24 +317,57 @@ void MergeSweepFiles(const std::vector<std::string>& inputs, const std::string& 
                         shards.back().header.identity + " vs " + shards.front().header.identity +
                         ")");
     }
+    if (shards.back().status_code.size() != shards.front().status_code.size()) {
+      throw ConfigError(in + ": holds " + std::to_string(shards.back().status_code.size()) +
+                        " variants, but " + inputs.front() + " holds " +
+                        std::to_string(shards.front().status_code.size()));
+    }
+    for (size_t t = 0; t < s; ++t) {
+      std::error_code ec;
+      const bool same_file = fs::equivalent(inputs[t], in, ec);
+      if (same_file || shards[t].header.shard == shards[s].header.shard) {
+        throw ConfigError(in + ": " +
+                          (same_file
+                               ? "the same file as " + inputs[t]
+                               : "shard " + shards[s].header.shard + ", as " + inputs[t] + " is") +
+                          ": give each shard once");
+      }
+    }
+  }
+  if (fs::exists(output) && !IsSweepFile(output)) {
+    throw ConfigError(output + ": exists and is not a genu sweep file (choose another output)");
   }
   SweepHeader h = shards.front().header;
   h.shard = "0/1";
-  const std::string tmp = output + ".checkpoint";
-  CreateSweepFile(tmp, h);
-  std::vector<bool> taken(h.factors.size(), false);
-  BatchedWriter out(tmp);
-  for (size_t s = 0; s < shards.size(); ++s) {
-    for (size_t i = 0; i < taken.size(); ++i) {
-      if (shards[s].status_code[i] == kVariantPending || taken[i]) continue;
-      taken[i] = true;
-      out.Add(ReadVariantRecord(inputs[s], i));
-    }
-  }
-  out.Flush();
-  SyncFile(tmp);
-  fs::rename(tmp, output);
-  SyncDirectoryOf(output);
+  const OutputLock lock(output);
+  std::uint64_t merged = 0;
+  WriteDurably(
+      output,
+      [&](const std::string& tmp) {
+        CreateSweepFile(tmp, h);
+        std::vector<bool> taken(h.factors.size(), false);
+        merged = 0;
+        BatchedWriter out(tmp);
+        for (size_t s = 0; s < shards.size(); ++s) {
+          for (size_t i = 0; i < taken.size(); ++i) {
+            if (shards[s].status_code[i] == kVariantPending || taken[i]) continue;
+            taken[i] = true;
+            ++merged;
+            out.Add(ReadVariantRecord(inputs[s], i));
+          }
+        }
+        out.Flush();
+      },
+      [&](const std::string& tmp) {
+        const SweepState back = ReadSweepState(tmp);
+        const auto finished = static_cast<std::uint64_t>(
+            back.status_code.size() -
+            std::count(back.status_code.begin(), back.status_code.end(), kVariantPending));
+        if (finished != merged) {
+          throw std::runtime_error(tmp + ": reads back with " + std::to_string(finished) +
+                                   " finished variants, not " + std::to_string(merged));
+        }
+      });
 }
 
 }  // namespace genu

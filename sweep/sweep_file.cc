@@ -19,10 +19,6 @@ Handle VlenStringType() {
   return t;
 }
 
-void Check(herr_t status, const std::string& what) {
-  if (status < 0) throw std::runtime_error("HDF5: cannot " + what);
-}
-
 // A chunked, compressed dataset of `rows` x `cols` (cols 0: 1-D) with a fill value.
 Handle CreateTable(hid_t parent, const std::string& name, hid_t type, hsize_t rows, hsize_t cols,
                    const void* fill) {
@@ -38,10 +34,9 @@ Handle CreateTable(hid_t parent, const std::string& name, hid_t type, hsize_t ro
   }
   if (fill) H5Pset_fill_value(plist.id(), type, fill);
   H5Pset_fill_time(plist.id(), H5D_FILL_TIME_ALLOC);
-  Handle set(
-      H5Dcreate2(parent, name.c_str(), type, space.id(), H5P_DEFAULT, plist.id(), H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
-  return set;
+  return Handle(h5::Check(
+      H5Dcreate2(parent, name.c_str(), type, space.id(), H5P_DEFAULT, plist.id(), H5P_DEFAULT),
+      parent, name, "create the dataset"));
 }
 
 void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::string>& values) {
@@ -50,19 +45,30 @@ void WriteStrings(hid_t parent, const std::string& name, const std::vector<std::
   std::vector<const char*> p;
   for (const std::string& s : values) p.push_back(s.c_str());
   if (!values.empty()) {
-    Check(H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "write " + name);
+    h5::Check(H5Dwrite(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), parent, name,
+              "write the dataset");
   }
 }
 
+// A 1-D dataset of variable-length strings.
 std::vector<std::string> ReadStrings(hid_t parent, const std::string& name) {
-  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: no dataset " + name);
+  const std::vector<hsize_t> dims = h5::Shape(parent, name);
+  if (dims.size() != 1) {
+    h5::Fail(parent, name, "shape " + h5::ShapeText(dims) + ", expected one dimension (strings)");
+  }
+  Handle set = h5::OpenDataset(parent, name);
+  Handle file_type(H5Dget_type(set.id()));
+  if (H5Tget_class(file_type.id()) != H5T_STRING || H5Tis_variable_str(file_type.id()) <= 0) {
+    h5::Fail(parent, name, "not variable-length strings");
+  }
   Handle space(H5Dget_space(set.id()));
-  const hssize_t n = H5Sget_simple_extent_npoints(space.id());
-  std::vector<char*> p(static_cast<size_t>(n), nullptr);
+  const hsize_t n = dims[0];
+  std::vector<char*> p(n, nullptr);
   Handle type = VlenStringType();
-  if (n > 0)
-    Check(H5Dread(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "read " + name);
+  if (n > 0) {
+    h5::Check(H5Dread(set.id(), type.id(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), parent, name,
+              "read the dataset");
+  }
   std::vector<std::string> out;
   for (char* s : p) out.emplace_back(s ? s : "");
   if (n > 0) H5Dvlen_reclaim(type.id(), space.id(), H5P_DEFAULT, p.data());
@@ -74,12 +80,13 @@ std::vector<std::string> ReadStrings(hid_t parent, const std::string& name) {
 void TransferRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, void* data, bool write) {
   Handle space(H5Dget_space(set));
   const hsize_t start[2] = {row, 0}, count[2] = {1, std::max<hsize_t>(cols, 1)};
-  Check(H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start, nullptr, count, nullptr),
-        "select a row");
+  const std::string what = (write ? "write row " : "read row ") + std::to_string(row);
+  h5::Check(H5Sselect_hyperslab(space.id(), H5S_SELECT_SET, start, nullptr, count, nullptr), set,
+            "", "select " + what);
   Handle mem(H5Screate_simple(cols ? 2 : 1, count, nullptr));
-  Check(write ? H5Dwrite(set, type, mem.id(), space.id(), H5P_DEFAULT, data)
-              : H5Dread(set, type, mem.id(), space.id(), H5P_DEFAULT, data),
-        write ? "write a row" : "read a row");
+  h5::Check(write ? H5Dwrite(set, type, mem.id(), space.id(), H5P_DEFAULT, data)
+                  : H5Dread(set, type, mem.id(), space.id(), H5P_DEFAULT, data),
+            set, "", what);
 }
 void WriteRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, const void* data) {
   TransferRow(set, type, row, cols, const_cast<void*>(data), true);
@@ -88,20 +95,17 @@ void ReadRow(hid_t set, hid_t type, hsize_t row, hsize_t cols, void* data) {
   TransferRow(set, type, row, cols, data, false);
 }
 
-std::vector<double> ReadAll(hid_t parent, const std::string& name, hsize_t* rows, hsize_t* cols) {
-  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT));
-  if (!set.valid()) throw std::runtime_error("HDF5: no dataset " + name);
-  Handle space(H5Dget_space(set.id()));
-  hsize_t dims[2] = {0, 1};
-  const int rank = H5Sget_simple_extent_dims(space.id(), dims, nullptr);
-  if (rank == 1) dims[1] = 1;
-  std::vector<double> out(dims[0] * dims[1]);
+// A dataset of `rows` x `cols` numbers (cols 0: 1-D), its shape checked first, row-major.
+std::vector<double> ReadTable(hid_t parent, const std::string& name, hsize_t rows, hsize_t cols,
+                              const std::string& rule) {
+  h5::RequireShape(parent, name,
+                   cols ? std::vector<hsize_t>{rows, cols} : std::vector<hsize_t>{rows}, rule);
+  Handle set = h5::OpenDataset(parent, name);
+  std::vector<double> out(rows * std::max<hsize_t>(cols, 1));
   if (!out.empty()) {
-    Check(H5Dread(set.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
-          "read " + name);
+    h5::Check(H5Dread(set.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+              parent, name, "read the dataset");
   }
-  *rows = dims[0];
-  *cols = dims[1];
   return out;
 }
 
@@ -111,6 +115,86 @@ std::vector<std::vector<double>> Rows(const std::vector<double>& flat, hsize_t r
     out[i].assign(flat.begin() + i * cols, flat.begin() + (i + 1) * cols);
   }
   return out;
+}
+
+std::vector<hsize_t> Dims(hsize_t rows, hsize_t cols) {
+  return cols ? std::vector<hsize_t>{rows, cols} : std::vector<hsize_t>{rows};
+}
+
+// A sweep file opened with its schema and the shape of every dataset checked against the
+// variant count (the rows of `factors`) and the name lists, so that no read goes past an end.
+struct OpenedSweep {
+  Handle file, group;
+  hsize_t variants = 0, channel_points = 0;
+  std::vector<std::string> factor_names, outcome_names, channel_names;
+};
+
+OpenedSweep OpenSweep(const std::string& path, h5::Mode mode) {
+  OpenedSweep s;
+  s.file = h5::OpenFile(path, mode);
+  if (!h5::Exists(s.file.id(), "sweep")) {
+    throw std::runtime_error(path + ": not a genu sweep file (no /sweep group)");
+  }
+  s.group = h5::OpenGroup(s.file.id(), "sweep", false);
+  const hid_t g = s.group.id();
+  h5::RequireStringAttribute(g, "schema", kSweepSchema);
+  s.factor_names = ReadStrings(g, "factor_names");
+  const std::vector<hsize_t> f = h5::Shape(g, "factors");
+  s.variants = f.empty() ? 0 : f[0];
+  const hsize_t n = s.variants;
+  h5::RequireShape(g, "factors", Dims(n, s.factor_names.size()),
+                   "a row per variant, a column per factor_names");
+  for (const char* name : {"status_code", "status", "reason", "config_hash", "wall_time_s"}) {
+    h5::RequireShape(g, name, {n}, "one per variant, as the rows of factors");
+  }
+  s.outcome_names = ReadStrings(g, "outcome_names");
+  const hsize_t m = s.outcome_names.size();
+  for (const char* name : {"outcome_units", "outcome_descriptions"}) {
+    h5::RequireShape(g, name, {m}, "one per outcome_names");
+  }
+  h5::RequireShape(g, "outcomes", Dims(n, m), "a row per variant, a column per outcome_names");
+  s.channel_names = ReadStrings(g, "channel_order");
+  if (h5::Exists(g, "activity_pct_axis")) {
+    const std::vector<hsize_t> axis = h5::Shape(g, "activity_pct_axis");
+    if (axis.size() != 1 || axis[0] < 2) {
+      h5::Fail(g, "activity_pct_axis",
+               "shape " + h5::ShapeText(axis) + ", expected [p] with p >= 2 points");
+    }
+    s.channel_points = axis[0];
+    Handle c = h5::OpenGroup(g, "channels", false);
+    for (const std::string& name : s.channel_names) {
+      h5::RequireShape(c.id(), name, {n, s.channel_points},
+                       "a row per variant, a column per point of activity_pct_axis");
+    }
+  } else {
+    s.channel_names.clear();  // outcomes only
+  }
+  return s;
+}
+
+void CheckVariant(const OpenedSweep& s, std::uint64_t index) {
+  if (index >= s.variants) {
+    h5::Fail(s.group.id(), "",
+             "variant " + std::to_string(index) + " is out of range: the file holds " +
+                 std::to_string(s.variants) + " variants");
+  }
+}
+
+std::vector<int> ReadStatusCodes(const OpenedSweep& s) {
+  std::vector<int> codes(s.variants);
+  Handle set = h5::OpenDataset(s.group.id(), "status_code");
+  if (!codes.empty()) {
+    h5::Check(H5Dread(set.id(), H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, codes.data()),
+              s.group.id(), "status_code", "read the dataset");
+  }
+  for (size_t i = 0; i < codes.size(); ++i) {
+    if (codes[i] < kVariantPending || codes[i] > kVariantRefused) {
+      h5::Fail(s.group.id(), "status_code",
+               "variant " + std::to_string(i) + " has status code " + std::to_string(codes[i]) +
+                   " (valid: -1 pending, 0 completed, 1 abnormal, 2 refused)");
+    }
+  }
+  return codes;
 }
 
 }  // namespace
@@ -134,8 +218,8 @@ void CreateSweepFile(const std::string& path, const SweepHeader& h) {
     std::vector<double> flat;
     for (const auto& row : h.factors) flat.insert(flat.end(), row.begin(), row.end());
     if (!flat.empty()) {
-      Check(H5Dwrite(set.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat.data()),
-            "write factors");
+      h5::Check(H5Dwrite(set.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat.data()),
+                g.id(), "factors", "write the dataset");
     }
   }
   const int pending = kVariantPending;
@@ -166,6 +250,7 @@ void CreateSweepFile(const std::string& path, const SweepHeader& h) {
       h5::WriteStringAttribute(set.id(), "description", L.channel_descriptions[j]);
     }
   }
+  h5::FlushFile(file.id());
 }
 
 bool IsSweepFile(const std::string& path) {
@@ -179,169 +264,160 @@ bool IsSweepFile(const std::string& path) {
 
 void WriteRecords(const std::string& path, const std::vector<VariantRecord>& records) {
   if (records.empty()) return;
-  Handle file = h5::OpenFile(path, h5::Mode::kReadWrite);
-  Handle g = h5::OpenGroup(file.id(), "sweep", false);
-  const std::vector<std::string> outcome_names = ReadStrings(g.id(), "outcome_names");
-  const std::vector<std::string> layout_channels = ReadStrings(g.id(), "channel_order");
-  hsize_t points = 0;
+  const OpenedSweep s = OpenSweep(path, h5::Mode::kReadWrite);
+  const hid_t g = s.group.id();
+  const hsize_t points = s.channel_points;
   std::vector<Handle> channel_sets;
-  if (!layout_channels.empty()) {
-    points = h5::ReadChannel(g.id(), "activity_pct_axis").size();
-    Handle c = h5::OpenGroup(g.id(), "channels", false);
-    for (const std::string& name : layout_channels) {
-      channel_sets.emplace_back(H5Dopen2(c.id(), name.c_str(), H5P_DEFAULT));
+  if (!s.channel_names.empty()) {
+    Handle c = h5::OpenGroup(g, "channels", false);
+    for (const std::string& name : s.channel_names) {
+      channel_sets.push_back(h5::OpenDataset(c.id(), name));
     }
   }
-  Handle code(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));
-  Handle status(H5Dopen2(g.id(), "status", H5P_DEFAULT));
-  Handle reason(H5Dopen2(g.id(), "reason", H5P_DEFAULT));
-  Handle hash(H5Dopen2(g.id(), "config_hash", H5P_DEFAULT));
-  Handle wall(H5Dopen2(g.id(), "wall_time_s", H5P_DEFAULT));
-  Handle outcomes(H5Dopen2(g.id(), "outcomes", H5P_DEFAULT));
+  Handle code = h5::OpenDataset(g, "status_code");
+  Handle status = h5::OpenDataset(g, "status");
+  Handle reason = h5::OpenDataset(g, "reason");
+  Handle hash = h5::OpenDataset(g, "config_hash");
+  Handle wall = h5::OpenDataset(g, "wall_time_s");
+  Handle outcomes = h5::OpenDataset(g, "outcomes");
   Handle str = VlenStringType();
   for (const VariantRecord& r : records) {
+    CheckVariant(s, r.index);
+    if (r.outcomes.size() != s.outcome_names.size()) {
+      throw std::runtime_error("sweep record " + std::to_string(r.index) + ": " +
+                               std::to_string(r.outcomes.size()) + " outcomes, but " + path +
+                               " holds " + std::to_string(s.outcome_names.size()));
+    }
+    if (!r.channels.empty() && r.channels.size() != s.channel_names.size() * points) {
+      throw std::runtime_error("sweep record " + std::to_string(r.index) + ": " +
+                               std::to_string(r.channels.size()) + " channel values, but " + path +
+                               " holds " + std::to_string(s.channel_names.size() * points));
+    }
     const int c = r.status_code;
     WriteRow(code.id(), H5T_NATIVE_INT, r.index, 0, &c);
-    const char* s = r.status.c_str();
-    WriteRow(status.id(), str.id(), r.index, 0, &s);
-    const char* why = r.reason.c_str();
-    WriteRow(reason.id(), str.id(), r.index, 0, &why);
-    const char* hs = r.config_hash.c_str();
-    WriteRow(hash.id(), str.id(), r.index, 0, &hs);
+    const char* text = r.status.c_str();
+    WriteRow(status.id(), str.id(), r.index, 0, &text);
+    text = r.reason.c_str();
+    WriteRow(reason.id(), str.id(), r.index, 0, &text);
+    text = r.config_hash.c_str();
+    WriteRow(hash.id(), str.id(), r.index, 0, &text);
     WriteRow(wall.id(), H5T_NATIVE_DOUBLE, r.index, 0, &r.wall_time_s);
-    if (r.outcomes.size() != outcome_names.size()) {
-      throw std::runtime_error("sweep record " + std::to_string(r.index) +
-                               ": outcome count differs from the file's");
-    }
-    if (!outcome_names.empty()) {
-      WriteRow(outcomes.id(), H5T_NATIVE_DOUBLE, r.index, outcome_names.size(), r.outcomes.data());
+    if (!s.outcome_names.empty()) {
+      WriteRow(outcomes.id(), H5T_NATIVE_DOUBLE, r.index, s.outcome_names.size(),
+               r.outcomes.data());
     }
     if (!r.channels.empty()) {
-      if (r.channels.size() != layout_channels.size() * points) {
-        throw std::runtime_error("sweep record " + std::to_string(r.index) +
-                                 ": channel size differs from the file's");
-      }
-      for (size_t j = 0; j < layout_channels.size(); ++j) {
+      for (size_t j = 0; j < s.channel_names.size(); ++j) {
         WriteRow(channel_sets[j].id(), H5T_NATIVE_DOUBLE, r.index, points,
                  r.channels.data() + j * points);
       }
     }
   }
+  h5::FlushFile(s.file.id());
 }
 
 SweepContents ReadSweepFile(const std::string& path) {
-  Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
-  if (!h5::Exists(file.id(), "sweep")) throw std::runtime_error(path + ": not a genu sweep file");
-  Handle g = h5::OpenGroup(file.id(), "sweep", false);
+  const OpenedSweep s = OpenSweep(path, h5::Mode::kReadOnly);
+  const hid_t g = s.group.id();
+  const hsize_t n = s.variants;
   SweepContents out;
   SweepHeader& h = out.header;
-  h.name = h5::ReadStringAttribute(g.id(), "name");
-  h.description = h5::ReadStringAttribute(g.id(), "description");
-  h.design = h5::ReadStringAttribute(g.id(), "design");
-  h.spec_toml = h5::ReadStringAttribute(g.id(), "spec_toml");
-  h.base_config_toml = h5::ReadStringAttribute(g.id(), "base_config_toml");
-  h.identity = h5::ReadStringAttribute(g.id(), "identity");
-  h.shard = h5::ReadStringAttribute(g.id(), "shard");
-  h.provenance_text = h5::ReadStringAttribute(g.id(), "provenance");
-  h.factor_names = ReadStrings(g.id(), "factor_names");
-  hsize_t rows = 0, cols = 0;
-  std::vector<double> f = ReadAll(g.id(), "factors", &rows, &cols);
-  h.factors = Rows(f, rows, h.factor_names.empty() ? 0 : cols);
-  const hsize_t n = rows;
-  h.layout.outcome_names = ReadStrings(g.id(), "outcome_names");
-  h.layout.outcome_units = ReadStrings(g.id(), "outcome_units");
-  h.layout.outcome_descriptions = ReadStrings(g.id(), "outcome_descriptions");
-  h.layout.channel_names = ReadStrings(g.id(), "channel_order");
-  if (h5::Exists(g.id(), "activity_pct_axis")) {
-    h.layout.channel_points = static_cast<int>(h5::ReadChannel(g.id(), "activity_pct_axis").size());
-    Handle c = h5::OpenGroup(g.id(), "channels", false);
-    for (const std::string& name : h.layout.channel_names) {
-      Handle set(H5Dopen2(c.id(), name.c_str(), H5P_DEFAULT));
+  h.name = h5::ReadStringAttribute(g, "name");
+  h.description = h5::ReadStringAttribute(g, "description");
+  h.design = h5::ReadStringAttribute(g, "design");
+  h.spec_toml = h5::ReadStringAttribute(g, "spec_toml");
+  h.base_config_toml = h5::ReadStringAttribute(g, "base_config_toml");
+  h.identity = h5::ReadStringAttribute(g, "identity");
+  h.shard = h5::ReadStringAttribute(g, "shard");
+  h.provenance_text = h5::ReadStringAttribute(g, "provenance");
+  h.factor_names = s.factor_names;
+  const hsize_t k = s.factor_names.size();
+  h.factors =
+      Rows(ReadTable(g, "factors", n, k, "a row per variant, a column per factor_names"), n, k);
+  h.layout.outcome_names = s.outcome_names;
+  h.layout.outcome_units = ReadStrings(g, "outcome_units");
+  h.layout.outcome_descriptions = ReadStrings(g, "outcome_descriptions");
+  h.layout.channel_names = s.channel_names;
+  h.layout.channel_points = static_cast<int>(s.channel_points);
+  if (!s.channel_names.empty()) {
+    Handle c = h5::OpenGroup(g, "channels", false);
+    for (const std::string& name : s.channel_names) {
+      Handle set = h5::OpenDataset(c.id(), name);
       h.layout.channel_units.push_back(h5::ReadStringAttribute(set.id(), "units"));
       h.layout.channel_descriptions.push_back(h5::ReadStringAttribute(set.id(), "description"));
     }
   }
-  {
-    Handle set(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));
-    out.status_code.resize(n);
-    if (n) {
-      Check(
-          H5Dread(set.id(), H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.status_code.data()),
-          "read status_code");
-    }
-  }
-  out.status = ReadStrings(g.id(), "status");
-  out.reason = ReadStrings(g.id(), "reason");
-  out.wall_time_s = ReadAll(g.id(), "wall_time_s", &rows, &cols);
-  const std::vector<double> o = ReadAll(g.id(), "outcomes", &rows, &cols);
-  out.outcomes = Rows(o, n, h.layout.outcome_names.size());
+  out.status_code = ReadStatusCodes(s);
+  out.status = ReadStrings(g, "status");
+  out.reason = ReadStrings(g, "reason");
+  out.wall_time_s = ReadTable(g, "wall_time_s", n, 0, "one per variant");
+  const hsize_t m = s.outcome_names.size();
+  out.outcomes =
+      Rows(ReadTable(g, "outcomes", n, m, "a row per variant, a column per outcome_names"), n, m);
   return out;
 }
 
 SweepState ReadSweepState(const std::string& path) {
-  Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
-  if (!h5::Exists(file.id(), "sweep")) throw std::runtime_error(path + ": not a genu sweep file");
-  Handle g = h5::OpenGroup(file.id(), "sweep", false);
+  const OpenedSweep s = OpenSweep(path, h5::Mode::kReadOnly);
   SweepState out;
-  out.identity = h5::ReadStringAttribute(g.id(), "identity");
-  out.shard = h5::ReadStringAttribute(g.id(), "shard");
-  Handle set(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));
-  Handle space(H5Dget_space(set.id()));
-  out.status_code.resize(static_cast<size_t>(H5Sget_simple_extent_npoints(space.id())));
-  if (!out.status_code.empty()) {
-    Check(H5Dread(set.id(), H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.status_code.data()),
-          "read status_code");
-  }
+  out.identity = h5::ReadStringAttribute(s.group.id(), "identity");
+  out.shard = h5::ReadStringAttribute(s.group.id(), "shard");
+  out.status_code = ReadStatusCodes(s);
   return out;
 }
 
 std::vector<std::vector<double>> ReadSweepChannel(const std::string& path,
                                                   const std::string& channel) {
-  Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
-  Handle c = h5::OpenGroup(file.id(), "sweep/channels", false);
-  hsize_t rows = 0, cols = 0;
-  const std::vector<double> flat = ReadAll(c.id(), channel, &rows, &cols);
-  return Rows(flat, rows, cols);
+  const OpenedSweep s = OpenSweep(path, h5::Mode::kReadOnly);
+  if (std::find(s.channel_names.begin(), s.channel_names.end(), channel) == s.channel_names.end()) {
+    std::string valid;
+    for (const std::string& name : s.channel_names) valid += (valid.empty() ? "" : ", ") + name;
+    throw std::runtime_error(path + ": no sweep channel " + channel +
+                             " (the file holds: " + (valid.empty() ? "none" : valid) + ")");
+  }
+  Handle c = h5::OpenGroup(s.group.id(), "channels", false);
+  const hsize_t n = s.variants, p = s.channel_points;
+  return Rows(ReadTable(c.id(), channel, n, p, "a row per variant"), n, p);
 }
 
 VariantRecord ReadVariantRecord(const std::string& path, std::uint64_t index) {
-  Handle file = h5::OpenFile(path, h5::Mode::kReadOnly);
-  Handle g = h5::OpenGroup(file.id(), "sweep", false);
+  const OpenedSweep s = OpenSweep(path, h5::Mode::kReadOnly);
+  CheckVariant(s, index);
+  const hid_t g = s.group.id();
   VariantRecord r;
   r.index = index;
   Handle str = VlenStringType();
   auto read_string = [&](const char* name) {
-    Handle set(H5Dopen2(g.id(), name, H5P_DEFAULT));
+    Handle set = h5::OpenDataset(g, name);
     char* p = nullptr;
     ReadRow(set.id(), str.id(), index, 0, &p);
-    std::string s = p ? p : "";
+    std::string text = p ? p : "";
     H5free_memory(p);
-    return s;
+    return text;
   };
   {
-    Handle set(H5Dopen2(g.id(), "status_code", H5P_DEFAULT));
+    Handle set = h5::OpenDataset(g, "status_code");
     ReadRow(set.id(), H5T_NATIVE_INT, index, 0, &r.status_code);
   }
   r.status = read_string("status");
   r.reason = read_string("reason");
   r.config_hash = read_string("config_hash");
   {
-    Handle set(H5Dopen2(g.id(), "wall_time_s", H5P_DEFAULT));
+    Handle set = h5::OpenDataset(g, "wall_time_s");
     ReadRow(set.id(), H5T_NATIVE_DOUBLE, index, 0, &r.wall_time_s);
   }
-  const size_t m = ReadStrings(g.id(), "outcome_names").size();
+  const size_t m = s.outcome_names.size();
   r.outcomes.resize(m);
   if (m) {
-    Handle set(H5Dopen2(g.id(), "outcomes", H5P_DEFAULT));
+    Handle set = h5::OpenDataset(g, "outcomes");
     ReadRow(set.id(), H5T_NATIVE_DOUBLE, index, m, r.outcomes.data());
   }
-  const std::vector<std::string> order = ReadStrings(g.id(), "channel_order");
-  if (!order.empty()) {
-    const size_t points = h5::ReadChannel(g.id(), "activity_pct_axis").size();
-    r.channels.resize(order.size() * points);
-    Handle c = h5::OpenGroup(g.id(), "channels", false);
-    for (size_t j = 0; j < order.size(); ++j) {
-      Handle set(H5Dopen2(c.id(), order[j].c_str(), H5P_DEFAULT));
+  if (!s.channel_names.empty()) {
+    const size_t points = s.channel_points;
+    r.channels.resize(s.channel_names.size() * points);
+    Handle c = h5::OpenGroup(g, "channels", false);
+    for (size_t j = 0; j < s.channel_names.size(); ++j) {
+      Handle set = h5::OpenDataset(c.id(), s.channel_names[j]);
       ReadRow(set.id(), H5T_NATIVE_DOUBLE, index, points, r.channels.data() + j * points);
     }
   }
