@@ -1,4 +1,5 @@
 // `genu export-geometry FILE.h5 --time T -o DIR`: the components as STL at time T.
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -17,6 +18,11 @@ struct ExportOptions {
 };
 
 int RunExport(const ExportOptions& o) {
+  if (!std::isfinite(o.time_s)) {
+    std::cerr << "genu export-geometry: bad input: --time " << o.time_s
+              << ": must be a finite time in seconds\n";
+    return kExitBadInput;
+  }
   try {
     const RunRecord run = ReadRun(o.file, o.run);
     double t = 0.0;

@@ -16,6 +16,7 @@ struct ImportOsimOptions {
   std::string model, out_dir;
   double height_m = 0.0;
   bool match_wrapped_strain = false;
+  bool parametric_implant = false;
 };
 
 int ImportOsimCommand(const ImportOsimOptions& o) {
@@ -24,6 +25,7 @@ int ImportOsimCommand(const ImportOsimOptions& o) {
     OsimImportOptions options;
     options.height_m = o.height_m;
     options.match_wrapped_strain = o.match_wrapped_strain;
+    options.parametric_implant = o.parametric_implant;
     imported = ImportOsim(o.model, options);
   } catch (const std::exception& e) {
     PrintBadInput("import-osim", e);
@@ -70,6 +72,9 @@ void RegisterImportOsim(CLI::App& app) {
   cmd->add_flag("--match-wrapped-strain", o->match_wrapped_strain,
                 "bundles whose path touches a wrap object at the default pose keep that path's "
                 "strain (default: its slack length on the straight line)");
+  cmd->add_flag("--parametric-implant", o->parametric_implant,
+                "import a model without its contact meshes (or whose mesh files are missing) on "
+                "genu's default parametric implant instead of refusing it");
   cmd->footer(
       "Example:\n  genu import-osim ../shared/data/gc6-dm/DM.osim -o dm/ && genu check "
       "dm/run.toml\nExit codes: 0 success, 2 bad input (the message names the file, the element "

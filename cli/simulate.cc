@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -12,6 +13,7 @@
 #include "engine/simulate.h"
 #include "results/run_file.h"
 #include "sweep/parallel.h"
+#include "sweep/sweep_file.h"
 
 namespace genu::cli {
 namespace {
@@ -21,6 +23,31 @@ struct SimulateOptions {
   std::string output = "genu_run.h5";
   bool quiet = false;
 };
+
+// Why `output` may not be written (empty when it may): it is one of the configuration files, a
+// folder, a file that is not a genu result file, or in a folder that cannot be written.
+std::string OutputProblem(const std::string& output, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const std::string& input : inputs) {
+    if (fs::equivalent(output, input, ec)) {
+      return "is the configuration file " + input + " (the run would overwrite its input)";
+    }
+  }
+  if (fs::is_directory(output)) return "is a directory";
+  if (fs::exists(output) && fs::file_size(output, ec) > 0 && !IsResultFile(output)) {
+    return std::string("exists and is ") +
+           (IsSweepFile(output) ? "a genu sweep file" : "not a genu result file") +
+           ": choose another output or remove it";
+  }
+  fs::path folder = fs::path(output).parent_path();
+  if (folder.empty()) folder = ".";
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    return "cannot write the output file (its folder " + folder.string() +
+           " is missing or not writable)";
+  }
+  return "";
+}
 
 int RunSimulate(const SimulateOptions& o) {
   const std::string start = UtcNow();
@@ -33,11 +60,10 @@ int RunSimulate(const SimulateOptions& o) {
     PrintBadInput("simulate", e);
     return kExitBadInput;
   }
-  // Refuse an unwritable output before spending time on the run.
-  if (FILE* f = std::fopen(o.output.c_str(), "ab")) {
-    std::fclose(f);
-  } else {
-    std::cerr << "genu simulate: bad input: cannot write the output file " << o.output << "\n";
+  // Refuse an output that would destroy an input or another kind of file, or that cannot be
+  // written, before spending time on the run.
+  if (const std::string problem = OutputProblem(o.output, o.config.files); !problem.empty()) {
+    std::cerr << "genu simulate: bad input: -o " << o.output << ": " << problem << "\n";
     return kExitBadInput;
   }
   const bool tty = isatty(fileno(stderr)) && !o.quiet;

@@ -394,6 +394,10 @@ void Config::MergeFile(const std::string& path) {
 }
 
 void Config::MergeFileIncluded(const std::string& path, std::vector<std::string>& chain) {
+  if (std::filesystem::is_directory(path)) {
+    Report(path + ": is a directory, not a configuration file");
+    return;
+  }
   std::ifstream in(path);
   if (!in) {
     Report(path + ": cannot read the configuration file");
@@ -482,8 +486,21 @@ void Config::Set(std::string_view assignment, const std::string& source) {
     quoted << toml::value<std::string>(value);
     value = quoted.str();
   }
+  const std::string given(assignment.substr(eq + 1));
+  const std::optional<ParsedToml> parsed =
+      Parse(path + " = " + value, source, [&](const std::string& toml_problem) {
+        const size_t at = toml_problem.find("malformed TOML: ");
+        const std::string said =
+            at == std::string::npos ? toml_problem : toml_problem.substr(at + 16);
+        Report(source + " " + std::string(assignment) + ": " +
+               (given.empty() ? "no value after '=' for " + path
+                              : "\"" + given + "\" is not a value for " + path) +
+               " (expected a number, true/false, a \"quoted string\" or an [array]; TOML: " + said +
+               ")");
+      });
+  if (!parsed) return;
   setting_ = true;
-  MergeToml(path + " = " + value, source, /*allow_new_keys=*/false);
+  MergeParsed(*parsed, source, /*allow_new_keys=*/false);
   setting_ = false;
 }
 

@@ -41,6 +41,30 @@ TriangleMesh ReadMesh(const MeshFileKey& file, const MeshImplantParams& p) {
   } catch (const StlError& e) {
     throw ConfigError(file.Describe() + ": " + e.what());
   }
+  // A knee component spans millimetres to centimetres: a mesh far outside that was read in the
+  // wrong unit (and would be sampled into millions of points).
+  Eigen::Vector3d lo = mesh.corners[0], hi = mesh.corners[0];
+  for (const Eigen::Vector3d& c : mesh.corners) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  const double extent = (hi - lo).maxCoeff();
+  constexpr double kMinExtent = 5.0 * kMm, kMaxExtent = 300.0 * kMm;
+  if (extent < kMinExtent || extent > kMaxExtent) {
+    std::string hint;
+    for (const char* unit : {"mm", "cm", "m", "in"}) {
+      const double e = extent / p.metres_per_unit * MetresPerUnit(unit);
+      if (e >= kMinExtent && e <= kMaxExtent) {
+        hint = std::string("; are the units ") + unit + "? set implant.stl_unit = \"" + unit + "\"";
+        break;
+      }
+    }
+    Refuse(file, "the component spans " + Mm(extent, 1) + " (its largest side, at " +
+                     std::to_string(p.metres_per_unit) +
+                     " m per file unit: implant.stl_unit), outside the 5 mm to 300 mm of a knee "
+                     "component" +
+                     hint);
+  }
   for (Eigen::Vector3d& c : mesh.corners) c = p.A_GFile * c;
   return mesh;
 }

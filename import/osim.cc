@@ -1313,6 +1313,16 @@ class Importer {
        << "\nfemoral_rotation_deg = 0.0\npatellar_height_mm = 0.0\n";
     out_.implant_toml = im.str();
     const bool implant = !femur_mesh_.empty() && has_insert_ && !patella_mesh_.empty();
+    if (!implant && !options_.parametric_implant) {
+      std::string why;
+      for (const std::string& line : out_.unsupported) {
+        if (line.rfind("contact mesh ", 0) == 0) why += "; " + line;
+      }
+      throw OsimError(doc_.path() +
+                      ": the model lacks a femoral, tibial or patellar Smith2018ContactMesh" + why +
+                      " (give the mesh files, or pass --parametric-implant to import it on "
+                      "genu's default parametric implant)");
+    }
     if (!implant) {
       out_.implant_toml.clear();
       Unsupported(

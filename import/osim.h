@@ -41,6 +41,10 @@ struct OsimImportOptions {
   // length on genu's straight bundle (slacker than the wrapped path); true keeps the wrapped
   // path's strain and stiffness per unit strain there instead (docs/osim_import.md).
   bool match_wrapped_strain = false;
+  // A model without a femoral, tibial and patellar Smith2018ContactMesh (or whose mesh files are
+  // missing) is refused, unless this is set: then run.toml uses genu's default parametric
+  // implant (`genu import-osim --parametric-implant`).
+  bool parametric_implant = false;
 };
 
 // One Blankevoort bundle as imported.

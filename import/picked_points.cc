@@ -36,6 +36,11 @@ std::vector<PickedPoint> ReadPickedPoints(const std::string& path) {
         throw std::runtime_error(where + ": point " + point.name + ": attribute " + axes[k] +
                                  " must be a finite number");
       }
+      if (std::abs(v) > kMaxPickedCoordinate) {
+        throw std::runtime_error(where + ": point " + point.name + ": " + axes[k] + " = " +
+                                 e->Attribute(axes[k]) + ": must lie within +-1e6 of the origin " +
+                                 "(a landmark of a knee, in metres or millimetres)");
+      }
       point.p[k] = v;
     }
     for (const PickedPoint& q : points) {

@@ -18,8 +18,13 @@ struct PickedPoint {
   Eigen::Vector3d p;  // in the file's frame and unit
 };
 
+// The largest coordinate a landmark may have, in the file's unit: a kilometre in metres or a
+// metre in micrometres is not a knee.
+inline constexpr double kMaxPickedCoordinate = 1e6;
+
 // Throws std::runtime_error naming the file for a missing or malformed file, a point without a
-// name or a coordinate that is not a finite number, and a name used twice.
+// name, a coordinate that is not a finite number or lies beyond kMaxPickedCoordinate, and a
+// name used twice.
 std::vector<PickedPoint> ReadPickedPoints(const std::string& path);
 
 // The point called `name`; throws std::runtime_error naming the file and listing the names.

@@ -716,3 +716,97 @@ TEST(CliBadInput, InverseGroundUpWithoutAGroundReactionIsRefused) {
 }
 
 }  // namespace
+
+// Unclear inputs get messages that name what is wrong, and an output never destroys an input.
+namespace {
+
+// A one-variant sweep of the short bend (outcomes only), run once per process.
+const std::string& SmallSweepFile() {
+  static const std::string path = [] {
+    const std::string dir = "/tmp/genu_cli_reliability";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "/sweep.toml") << R"([sweep]
+name = "one"
+design = "list"
+output = "outcomes"
+)" << genu::test::kShortBendSweepSet << R"([sweep.factors."implant.placement.tibial_slope_deg"]
+values = [3.0]
+)";
+    const CommandResult r = Genu("sweep -q " + dir + "/sweep.toml -o " + dir + "/one.h5");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return dir + "/one.h5";
+  }();
+  return path;
+}
+
+TEST(CliBadInput, SetWithAWordForANumberNamesTheKey) {
+  ExpectBadInput(
+      "simulate -o /tmp/genu_cli_test_set.h5 --set implant.placement.tibial_slope_deg=abc",
+      {"--set implant.placement.tibial_slope_deg=abc",
+       "\"abc\" is not a value for implant.placement.tibial_slope_deg"});
+}
+
+TEST(CliBadInput, SetWithoutAValueNamesTheKey) {
+  ExpectBadInput("simulate -o /tmp/genu_cli_test_set.h5 --set implant.placement.tibial_slope_deg=",
+                 {"no value after '=' for implant.placement.tibial_slope_deg"});
+}
+
+TEST(CliBadInput, ADirectoryAsTheConfigurationIsADirectory) {
+  const std::string dir = "/tmp/genu_cli_test_config_dir";
+  std::filesystem::create_directories(dir);
+  ExpectBadInput("check " + dir, {dir + ": is a directory"});
+  ExpectBadInput("simulate " + dir + " -o /tmp/genu_cli_test_dir.h5", {dir + ": is a directory"});
+}
+
+TEST(CliBadInput, SimulateOntoItsConfigurationIsRefusedAndLeavesIt) {
+  const std::string text = "[implant.placement]\ntibial_slope_deg = 4.0\n";
+  const std::string config = WriteTemp("onto_input.toml", text);
+  ExpectBadInput("simulate " + config + " -o " + config,
+                 {"-o " + config, "is the configuration file " + config});
+  std::ifstream in(config);
+  std::stringstream now;
+  now << in.rdbuf();
+  EXPECT_EQ(now.str(), text);
+}
+
+TEST(CliBadInput, SimulateOntoAnotherKindOfFileIsRefused) {
+  const std::string notes = WriteTemp("notes.txt", "my notes\n");
+  ExpectBadInput("simulate -o " + notes + kShortRun, {"exists and is not a genu result file"});
+  ExpectBadInput("simulate -o " + SmallSweepFile() + kShortRun,
+                 {"exists and is a genu sweep file"});
+  EXPECT_TRUE(std::filesystem::exists(SmallSweepFile()));
+  ExpectBadInput("simulate -o /tmp" + kShortRun, {"-o /tmp: is a directory"});
+}
+
+TEST(CliBadInput, MergingTheSameShardTwiceIsRefused) {
+  const std::string one = SmallSweepFile(), copy = one + ".copy.h5";
+  std::filesystem::copy_file(one, copy, std::filesystem::copy_options::overwrite_existing);
+  ExpectBadInput("merge " + one + " " + one + " -o /tmp/genu_cli_test_merged.h5",
+                 {"the same file as " + one});
+  ExpectBadInput("merge " + one + " " + copy + " -o /tmp/genu_cli_test_merged.h5",
+                 {copy + ": shard 0/1, as " + one + " is"});
+}
+
+TEST(CliBadInput, ExportGeometryAtANonFiniteTimeIsRefused) {
+  ExpectBadInput("export-geometry /tmp/genu_cli_test_short.h5 --time nan -o /tmp/genu_cli_nan",
+                 {"--time", "must be a finite time"});
+}
+
+TEST(CliBadInput, ReportOfEmptyChannelsNamesThem) {
+  genu::SimulationResult result;
+  result.channels = {{"time_s", "s", "simulation time", {}},
+                     {"flexion_deg", "deg", "knee flexion", {}},
+                     {"lateral_ap_mm", "mm", "lateral AP", {}}};
+  const std::string path = "/tmp/genu_cli_test_empty_channels.h5";
+  genu::WriteSingleRun(path, result, genu::Config::Defaults(),
+                       genu::CurrentProvenance(genu::UtcNow()));
+  const CommandResult r = Genu("report " + path + " -o /tmp/genu_cli_test_empty_report");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("without a finite sample"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("flexion_deg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lateral_ap_mm"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("gnuplot"), std::string::npos) << r.output;
+}
+
+}  // namespace

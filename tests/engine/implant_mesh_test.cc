@@ -326,6 +326,17 @@ TEST(ImplantMesh, CorruptFileIsAConfigErrorNamingTheKeyAndTheFile) {
   EXPECT_NE(bad.find("corrupt.stl: truncated or corrupt binary STL"), std::string::npos) << bad;
 }
 
+// Millimetre files read as metres: every component 1000 times its size, refused at once with
+// the unit that would fit.
+TEST(ImplantMesh, AComponentInTheWrongUnitIsRefusedWithTheUnitThatFits) {
+  const std::string e = ErrorOf([] {
+    BuildMeshImplant(MeshImplantParamsFromConfig(SyntheticConfig({"implant.stl_unit=m"})));
+  });
+  EXPECT_NE(e.find("femur.stl"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside the 5 mm to 300 mm of a knee component"), std::string::npos) << e;
+  EXPECT_NE(e.find("are the units mm? set implant.stl_unit = \"mm\""), std::string::npos) << e;
+}
+
 TEST(ImplantMesh, EmptyFileKeyIsRefused) {
   const std::string e = ErrorOf(
       [] { MeshImplantParamsFromConfig(SyntheticConfig({"implant.femur.stl_file=\"\""})); });

@@ -150,8 +150,19 @@ std::string SmallKnee() {
          "</Blankevoort1991Ligament></objects></ForceSet></Model></OpenSimDocument>";
 }
 
+TEST(OsimImport, AModelWithoutContactMeshesIsRefusedUnlessAskedFor) {
+  const std::string path = WriteModel("nomesh", SmallKnee());
+  const std::string e = ImportError(path);
+  EXPECT_NE(e.find(path + ": the model lacks a femoral, tibial or patellar Smith2018ContactMesh"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("--parametric-implant"), std::string::npos) << e;
+}
+
 TEST(OsimImport, SmallKneeByHand) {
-  const OsimImport im = ImportOsim(WriteModel("small", SmallKnee()));
+  OsimImportOptions options;
+  options.parametric_implant = true;
+  const OsimImport im = ImportOsim(WriteModel("small", SmallKnee()), options);
   // The tibia turns -90 deg about the femoral Z and drops 10 mm: genu's femur turns +90 deg on
   // the tibia, its origin at -R_TF (0, -0.01, 0) = (-0.01, 0, 0) m in the tibia frame.
   EXPECT_NEAR(im.q_default[kKneeFlexion], 1.5707963267948966, 1e-15);
