@@ -54,6 +54,17 @@ TEST(PickedPoints, MalformedXmlNamesTheLine) {
   EXPECT_NE(ErrorOf(path).find("malformed XML"), std::string::npos) << ErrorOf(path);
 }
 
+// A coordinate that is finite but no landmark of a knee (and that a run file written from it
+// could not hold) is refused with the point, the axis and its value.
+TEST(PickedPoints, ACoordinateFarOutsideAKneeIsRefused) {
+  const std::string path = WriteTemp(
+      "huge.pp",
+      "<PickedPoints>\n<point name=\"aMCL\" x=\"1\" y=\"0\" z=\"1e300\"/>\n</PickedPoints>");
+  const std::string e = ErrorOf(path);
+  EXPECT_NE(e.find(path + ":2: point aMCL: z = 1e300: must lie within +-1e6"), std::string::npos)
+      << e;
+}
+
 TEST(PickedPoints, NonNumericCoordinateNamesPointAndAxis) {
   const std::string path = WriteTemp(
       "nan.pp",
