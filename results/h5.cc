@@ -75,10 +75,22 @@ void CloseId(hid_t id) {
   }
 }
 
-// HDF5 prints its own error stack to stderr by default; genu reports errors itself.
-struct SilenceHdf5 {
-  SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-} silence_hdf5;
+// A file whose close failed (its last writes hit a full disk) stays in HDF5's list of open
+// files, on which the library's exit handler then crashes; genu closes every file itself
+// (Handle), so the handler is not installed (H5dont_atexit must come before any other call).
+struct NoExitHandler {
+  NoExitHandler() { H5dont_atexit(); }
+} no_exit_handler;
+
+// HDF5 prints its own error stack to stderr by default; genu reports errors itself. Debian's
+// build keeps that setting per thread: each thread that opens a file turns it off.
+void SilenceErrorStackOfThisThread() {
+  thread_local const bool silenced = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)silenced;
+}
 
 }  // namespace
 
@@ -110,6 +122,7 @@ Handle& Handle::operator=(Handle&& other) noexcept {
 }
 
 Handle OpenFile(const std::string& path, Mode mode) {
+  SilenceErrorStackOfThisThread();
   hid_t id = -1;
   switch (mode) {
     case Mode::kCreate:

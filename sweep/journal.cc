@@ -17,7 +17,12 @@ namespace genu {
 namespace {
 
 [[noreturn]] void Fail(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
+  const int error = errno;
+  if (error == ENOSPC) {
+    throw DiskFullError("no space left on device: " + what + " " + path + " (" +
+                        std::strerror(error) + ")");
+  }
+  throw std::runtime_error(what + " " + path + ": " + std::strerror(error));
 }
 
 // The length of the first frame (length field and record) of a journal.

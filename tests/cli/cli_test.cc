@@ -1,4 +1,6 @@
 // Runs the genu binary as a user would and checks its output and exit codes.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,6 +38,18 @@ CommandResult Shell(const std::string& command_line) {
 }
 
 CommandResult Genu(const std::string& args) { return Shell(std::string(GENU_BINARY) + " " + args); }
+
+// `genu outcomes FILE` without its wall-time lines (the one outcome that is a measurement).
+std::string OutcomesWithoutWallTime(const std::string& file) {
+  const CommandResult o = Genu("outcomes " + file);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  std::istringstream in(o.output);
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    if (line.find("wall_time") == std::string::npos) kept += line + "\n";
+  }
+  return kept;
+}
 
 // A short bend (0 -> 10 deg in 0.6 s) for the tests that need a result file.
 const std::string kShortRun =
@@ -404,18 +418,8 @@ values = [-3.0, 3.0]
   const CommandResult m =
       Genu("merge " + dir + "/p0.h5 " + dir + "/p1.h5 -o " + dir + "/merged.h5");
   ASSERT_EQ(m.exit_code, 0) << m.output;
-  auto table = [&](const std::string& file) {
-    // The outcome table without its wall-time column: one line per variant.
-    const CommandResult o = Genu("outcomes " + dir + "/" + file);
-    EXPECT_EQ(o.exit_code, 0) << o.output;
-    std::istringstream in(o.output);
-    std::string line, kept;
-    while (std::getline(in, line)) {
-      if (line.find("wall_time") == std::string::npos) kept += line + "\n";
-    }
-    return kept;
-  };
-  const std::string whole = table("whole.h5"), merged = table("merged.h5");
+  const std::string whole = OutcomesWithoutWallTime(dir + "/whole.h5"),
+                    merged = OutcomesWithoutWallTime(dir + "/merged.h5");
   EXPECT_FALSE(whole.empty());
   EXPECT_EQ(merged, whole);
   const CommandResult bad = Genu("merge " + spec + " -o " + dir + "/bad.h5");
@@ -807,6 +811,45 @@ TEST(CliBadInput, ReportOfEmptyChannelsNamesThem) {
   EXPECT_NE(r.output.find("flexion_deg"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("lateral_ap_mm"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("gnuplot"), std::string::npos) << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+// genu sweep on a 2 MiB tmpfs that its journal and checkpoint outgrow: it stops with "no space
+// left on device" and a non-zero exit, never by a signal (HDF5's exit handler used to crash on
+// the file whose close failed); on a larger file system the same command resumes to the
+// outcomes of an uninterrupted run.
+TEST(CliDiskFull, ASweepOutOfSpaceStopsCleanlyAndResumesWithNothingLost) {
+  if (geteuid() != 0) GTEST_SKIP() << "the disk-full test mounts a tmpfs: run it as root";
+  const std::string dir = "/tmp/genu_cli_disk_full";
+  std::filesystem::create_directories(dir);
+  if (Shell("mount -t tmpfs -o size=2m tmpfs " + dir).exit_code != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs on " << dir << ": the test needs CAP_SYS_ADMIN";
+  }
+  const std::string spec = WriteTemp("disk_full_sweep.toml", std::string(R"([sweep]
+name = "full"
+design = "list"
+output = "channels"
+channel_points = 101
+)") + genu::test::kShortBendSweepSet + R"([sweep.factors."implant.placement.tibial_slope_deg"]
+values = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+)");
+  const CommandResult full = Genu("sweep -q " + spec + " -o " + dir + "/full.h5");
+  EXPECT_EQ(full.exit_code, 2) << full.output;
+  EXPECT_NE(full.output.find("genu sweep: no space left on device"), std::string::npos)
+      << full.output;
+  EXPECT_NE(full.output.find("keeps every finished variant"), std::string::npos) << full.output;
+  EXPECT_EQ(full.output.find("HDF5-DIAG"), std::string::npos) << full.output;
+  ASSERT_EQ(Shell("mount -o remount,size=16m " + dir).exit_code, 0);
+  const CommandResult resumed = Genu("sweep -q " + spec + " -o " + dir + "/full.h5");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  const std::string reference = "/tmp/genu_cli_test_disk_full_reference.h5";
+  std::filesystem::remove(reference);
+  ASSERT_EQ(Genu("sweep -q " + spec + " -o " + reference).exit_code, 0);
+  EXPECT_EQ(OutcomesWithoutWallTime(dir + "/full.h5"), OutcomesWithoutWallTime(reference));
+  Shell("umount " + dir);
 }
 
 }  // namespace
