@@ -28,22 +28,21 @@ std::string SystemReason() {
   return reason;
 }
 
-std::string ObjectName(hid_t id) {
-  const ssize_t n = H5Iget_name(id, nullptr, 0);
+// A name HDF5 writes into a buffer (H5Iget_name, H5Fget_name), or "" when it has none.
+std::string NameOf(ssize_t (*get)(hid_t, char*, size_t), hid_t id) {
+  const ssize_t n = get(id, nullptr, 0);
   if (n <= 0) return "";
   std::string name(static_cast<size_t>(n) + 1, '\0');
-  H5Iget_name(id, name.data(), name.size());
+  get(id, name.data(), name.size());
   name.resize(static_cast<size_t>(n));
   return name;
 }
 
+std::string ObjectName(hid_t id) { return NameOf(H5Iget_name, id); }
+
 std::string FileName(hid_t id) {
-  const ssize_t n = H5Fget_name(id, nullptr, 0);
-  if (n <= 0) return "(unknown file)";
-  std::string name(static_cast<size_t>(n) + 1, '\0');
-  H5Fget_name(id, name.data(), name.size());
-  name.resize(static_cast<size_t>(n));
-  return name;
+  const std::string name = NameOf(H5Fget_name, id);
+  return name.empty() ? "(unknown file)" : name;
 }
 
 void CloseId(hid_t id) {

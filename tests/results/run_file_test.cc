@@ -9,9 +9,12 @@
 #include <vector>
 
 #include "results/h5.h"
+#include "tests/error_of.h"
 
 namespace genu {
 namespace {
+
+using test::ErrorOf;
 
 std::string TempPath(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("genu_run_file_" + name)).string();
@@ -33,15 +36,6 @@ void ReplaceDataset(const std::string& path, const std::string& group, const std
   h5::Handle g = h5::OpenGroup(file.id(), group, false);
   ASSERT_GE(H5Ldelete(g.id(), name.c_str(), H5P_DEFAULT), 0);
   h5::WriteChannel(g.id(), name, values, "", "");
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(RunFile, WrittenRunReadsBackWhole) {

@@ -19,32 +19,24 @@
 #include "sweep/journal.h"
 #include "sweep/runner.h"
 #include "sweep/sweep_file.h"
+#include "tests/error_of.h"
 #include "tests/short_bend.h"
 
 namespace genu {
 namespace {
 
 namespace fs = std::filesystem;
+using test::ErrorOf;
 
-const std::string kSpec = std::string(R"([sweep]
-name = "durable"
-design = "list"
-output = "channels"
-channel_points = 11
-)") + test::kShortBendSweepSet +
-                          R"([sweep.factors."implant.placement.tibial_slope_deg"]
-values = [2.0, 3.0, 4.0, 5.0, 6.0]
-)";
-
-const std::string kOtherSpec = std::string(R"([sweep]
-name = "other"
-design = "list"
-output = "channels"
-channel_points = 11
-)") + test::kShortBendSweepSet +
-                               R"([sweep.factors."implant.placement.tibial_slope_deg"]
-values = [7.0, 7.5, 8.0, 8.5, 9.0]
-)";
+// A list sweep of the short bend over the tibial slopes `values`.
+std::string SlopeSweep(const std::string& name, const std::string& values) {
+  return "[sweep]\nname = \"" + name +
+         "\"\ndesign = \"list\"\noutput = \"channels\"\nchannel_points = 11\n" +
+         test::kShortBendSweepSet + "[sweep.factors.\"implant.placement.tibial_slope_deg\"]\n" +
+         "values = " + values + "\n";
+}
+const std::string kSpec = SlopeSweep("durable", "[2.0, 3.0, 4.0, 5.0, 6.0]");
+const std::string kOtherSpec = SlopeSweep("other", "[7.0, 7.5, 8.0, 8.5, 9.0]");
 
 std::string Fresh(const fs::path& path) {
   for (const char* suffix : {"", ".journal", ".lock", ".tmp"}) fs::remove(path.string() + suffix);
@@ -87,15 +79,6 @@ const std::string& Reference() {
     return path;
   }();
   return ref;
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(SweepDurability, ASecondWriterOnTheSameOutputIsRefused) {

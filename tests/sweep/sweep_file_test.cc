@@ -15,11 +15,14 @@
 #include "engine/config.h"
 #include "results/h5.h"
 #include "sweep/journal.h"
+#include "tests/error_of.h"
+#include "tests/small_sweep_header.h"
 
 namespace genu {
 namespace {
 
 namespace fs = std::filesystem;
+using test::ErrorOf;
 
 std::string TempPath(const std::string& name) {
   const std::string p = (fs::temp_directory_path() / ("genu_sweep_file_" + name)).string();
@@ -27,24 +30,7 @@ std::string TempPath(const std::string& name) {
   return p;
 }
 
-// Three variants of two factors, two outcomes and one channel of five points.
-SweepHeader SmallHeader() {
-  SweepHeader h;
-  h.name = "small";
-  h.design = "list";
-  h.identity = "0123456789abcdef";
-  h.shard = "0/1";
-  h.factor_names = {"a", "b"};
-  h.factors = {{1, 2}, {3, 4}, {5, 6}};
-  h.layout.outcome_names = {"x_N", "y_deg"};
-  h.layout.outcome_units = {"N", "deg"};
-  h.layout.outcome_descriptions = {"x", "y"};
-  h.layout.channel_names = {"flexion_deg"};
-  h.layout.channel_units = {"deg"};
-  h.layout.channel_descriptions = {"flexion"};
-  h.layout.channel_points = 5;
-  return h;
-}
+SweepHeader SmallHeader() { return test::SmallSweepHeader(5); }
 
 VariantRecord Record(std::uint64_t index) {
   VariantRecord r;
@@ -67,15 +53,6 @@ void ReplaceWithZeros(const std::string& path, const std::string& name, hsize_t 
   h5::Handle set(H5Dcreate2(g.id(), name.c_str(), H5T_NATIVE_INT, space.id(), H5P_DEFAULT,
                             H5P_DEFAULT, H5P_DEFAULT));
   ASSERT_TRUE(set.valid());
-}
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(SweepFile, RecordsReadBackInTheirRows) {
