@@ -418,11 +418,9 @@ CalibSpec ParseCalibSpec(const std::string& text, const std::string& source,
 }
 
 CalibSpec LoadCalibSpec(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the calibration specification");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseCalibSpec(text.str(), path, std::filesystem::path(path).parent_path().string());
+  const std::optional<std::string> text = ReadSpecFile(path, "calibration specification");
+  if (!text) throw ConfigError(path + ": cannot read the calibration specification");
+  return ParseCalibSpec(*text, path, std::filesystem::path(path).parent_path().string());
 }
 
 std::vector<std::string> CalibSpec::TrialBases() const {

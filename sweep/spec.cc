@@ -208,11 +208,8 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source,
 }
 
 SweepSpec LoadSweepSpec(const std::string& path) {
-  std::ifstream in(path);
-  if (in) {
-    std::stringstream text;
-    text << in.rdbuf();
-    return ParseSweepSpec(text.str(), path, std::filesystem::path(path).parent_path().string());
+  if (const std::optional<std::string> text = ReadSpecFile(path, "sweep specification")) {
+    return ParseSweepSpec(*text, path, std::filesystem::path(path).parent_path().string());
   }
   for (const EmbeddedFile& f : EmbeddedFiles()) {
     if (f.name == path) return ParseSweepSpec(std::string(f.text), path, "");

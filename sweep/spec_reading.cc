@@ -1,9 +1,21 @@
 #include "sweep/spec_reading.h"
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace genu {
+
+std::optional<std::string> ReadSpecFile(const std::string& path, const std::string& what) {
+  if (std::filesystem::is_directory(path)) {
+    throw ConfigError(path + ": is a directory, not a " + what);
+  }
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 void SpecProblems::ThrowIfAny() const {
   if (lines.empty()) return;

@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ toml::table ParseSpecToml(const std::string& text, const std::string& source);
 // A problem for each key of `t` not in `keys`, listing the valid ones.
 void CheckSpecKeys(const toml::table& t, const std::string& where,
                    std::initializer_list<const char*> keys, SpecProblems& problems);
+
+// The text of a specification file, or nullopt when it cannot be read; throws ConfigError
+// "PATH: is a directory, not a WHAT" for a folder.
+std::optional<std::string> ReadSpecFile(const std::string& path, const std::string& what);
 
 // `file` as given when absolute (or no folder is known), else relative to `directory`.
 std::string ResolveSpecPath(const std::string& file, const std::string& directory);

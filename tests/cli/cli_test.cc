@@ -761,6 +761,10 @@ TEST(CliBadInput, ADirectoryAsTheConfigurationIsADirectory) {
   std::filesystem::create_directories(dir);
   ExpectBadInput("check " + dir, {dir + ": is a directory"});
   ExpectBadInput("simulate " + dir + " -o /tmp/genu_cli_test_dir.h5", {dir + ": is a directory"});
+  ExpectBadInput("sweep " + dir + " -o /tmp/genu_cli_test_dir.h5",
+                 {dir + ": is a directory, not a sweep specification"});
+  ExpectBadInput("calibrate " + dir + " -o /tmp/genu_cli_test_dir.h5",
+                 {dir + ": is a directory, not a calibration specification"});
 }
 
 TEST(CliBadInput, SimulateOntoItsConfigurationIsRefusedAndLeavesIt) {
@@ -850,6 +854,35 @@ values = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
   ASSERT_EQ(Genu("sweep -q " + spec + " -o " + reference).exit_code, 0);
   EXPECT_EQ(OutcomesWithoutWallTime(dir + "/full.h5"), OutcomesWithoutWallTime(reference));
   Shell("umount " + dir);
+}
+
+}  // namespace
+
+namespace {
+
+// Every file of the fuzz corpora (fuzz/corpus/<target>/), given to every command that reads a
+// file, ends in an exit code, never by a signal.
+TEST(CliFuzzCorpora, NoCommandEndsByASignalOnAnyCorpusFile) {
+  const std::filesystem::path corpora = std::filesystem::path(GENU_SOURCE_DIR) / "fuzz/corpus";
+  ASSERT_TRUE(std::filesystem::is_directory(corpora)) << corpora;
+  const std::string out = "/tmp/genu_cli_test_corpus_out";
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(corpora)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const std::string file = entry.path().string();
+    for (const std::string& command :
+         {"check " + file, "outcomes " + file, "summarize " + file + " -o " + out,
+          "report " + file + " -o " + out, "export-geometry " + file + " --time 0 -o " + out,
+          "merge " + file + " -o " + out + ".h5", "inverse " + file + " -o " + out + ".csv",
+          "import-osim " + file + " -o " + out}) {
+      const CommandResult r = Genu(command);
+      EXPECT_GE(r.exit_code, 0) << command << " ended by signal " << -r.exit_code << ":\n"
+                                << r.output;
+      EXPECT_LE(r.exit_code, 2) << command << ":\n" << r.output;
+    }
+  }
+  EXPECT_GT(files, 8);
 }
 
 }  // namespace
