@@ -184,6 +184,9 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     }
     // Variants finished after the last checkpoint of the interrupted run.
     if (fs::exists(journal_path)) {
+      // A journal of another sweep is refused before anything is written.
+      Journal::ReplayNamed(journal_path, kSweepJournalKind, journal_identity,
+                           [](VariantRecord&&) {});
       Checkpoint(o.output, journal_path, journal_identity);
       c = ReadSweepState(o.output);
     }
