@@ -109,6 +109,8 @@ void WriteReport(const std::vector<RunRecord>& runs, const std::vector<std::stri
   // A plotted channel without one finite sample leaves gnuplot nothing to draw: name them.
   std::string empty;
   for (size_t r = 0; r < runs.size(); ++r) {
+    if (runs[r].channels.empty())
+      empty += (empty.empty() ? "" : ", ") + labels[r] + ": no channels";
     std::vector<std::string> seen;
     for (const ReportPlot& p : plots) {
       std::vector<std::string> used = p.y_channels;

@@ -815,6 +815,11 @@ TEST(CliBadInput, ReportOfEmptyChannelsNamesThem) {
   EXPECT_NE(r.output.find("flexion_deg"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("lateral_ap_mm"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("gnuplot"), std::string::npos) << r.output;
+  const std::string none = "/tmp/genu_cli_test_no_channels.h5";
+  genu::WriteSingleRun(none, genu::SimulationResult{}, genu::Config::Defaults(),
+                       genu::CurrentProvenance(genu::UtcNow()));
+  ExpectBadInput("report " + none + " -o /tmp/genu_cli_test_empty_report",
+                 {"genu_cli_test_no_channels: no channels"});
 }
 
 }  // namespace
