@@ -724,10 +724,11 @@ TEST(CliBadInput, InverseGroundUpWithoutAGroundReactionIsRefused) {
 // Unclear inputs get messages that name what is wrong, and an output never destroys an input.
 namespace {
 
-// A one-variant sweep of the short bend (outcomes only), run once per process.
+// A one-variant sweep of the short bend (outcomes only), run once per process (ctest runs the
+// tests as concurrent processes: each has its own folder).
 const std::string& SmallSweepFile() {
   static const std::string path = [] {
-    const std::string dir = "/tmp/genu_cli_reliability";
+    const std::string dir = "/tmp/genu_cli_reliability_" + std::to_string(::getpid());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     std::ofstream(dir + "/sweep.toml") << R"([sweep]

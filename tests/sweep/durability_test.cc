@@ -74,7 +74,8 @@ void ExpectSameOutcomes(const std::string& a, const std::string& b) {
 
 const std::string& Reference() {
   static const std::string ref = [] {
-    const std::string path = TempPath("reference.h5");
+    // One per process: ctest runs this file's tests as concurrent processes.
+    const std::string path = TempPath("reference_" + std::to_string(::getpid()) + ".h5");
     RunSpec(kSpec, path);
     return path;
   }();
