@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libtbb-dev libhdf5-dev libceres-dev libnlopt-cxx-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libtinyxml2-dev libopenmpi-dev openmpi-bin
   python3 python3-sympy python3-numpy python3-h5py python3-pandas gnuplot-nox
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -314,9 +314,11 @@ class Skeleton {
     Frame frame;
     frame.X_parent_frame.R = BodyFixedXyz(doc_.Vector3(f, "orientation"));
     frame.X_parent_frame.p = doc_.Vector3(f, "translation");
-    pending_.push_back({key_prefix + f->Attribute("name"), parent, f});
+    const char* name = f->Attribute("name");
+    if (!name) doc_.Fail(f, "a PhysicalOffsetFrame without a name attribute");
+    pending_.push_back({key_prefix + name, parent, f});
     frame.parent = "";  // resolved below
-    frames_[key_prefix + f->Attribute("name")] = frame;
+    frames_[key_prefix + name] = frame;
     // Parents may be declared later; resolve every pending parent once all are known.
     for (auto& p : pending_) {
       if (p.resolved) continue;
@@ -1178,8 +1180,8 @@ class Importer {
                                             ? doc_.Text(f, "elastic_foundation_formulation")
                                             : "";
         Unsupported(
-            std::string("force ") + f->Attribute("name") + " (Smith2018ArticularContactForce, " +
-            formulation +
+            std::string("force ") + (f->Attribute("name") ? f->Attribute("name") : "") +
+            " (Smith2018ArticularContactForce, " + formulation +
             " elastic foundation): replaced by genu's articular contact on the imported meshes");
         continue;
       }

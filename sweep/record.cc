@@ -59,7 +59,7 @@ class Reader {
     std::uint64_t n;
     if (!Get(n) || n > in_.size() / sizeof(double)) return false;
     v.resize(n);
-    std::memcpy(v.data(), in_.data(), n * sizeof(double));
+    if (n) std::memcpy(v.data(), in_.data(), n * sizeof(double));
     in_.remove_prefix(n * sizeof(double));
     return true;
   }

@@ -159,6 +159,16 @@ TEST(OsimImport, AModelWithoutContactMeshesIsRefusedUnlessAskedFor) {
   EXPECT_NE(e.find("--parametric-implant"), std::string::npos) << e;
 }
 
+// Found by fuzz_osim (fuzz/corpus/fuzz_osim/frame_without_name.osim): a frame without a name
+// attribute ended the import by a null pointer.
+TEST(OsimImport, AFrameWithoutANameIsRefusedByElement) {
+  std::string model = SmallKnee();
+  const std::string named = "<PhysicalOffsetFrame name=\"tibia_r_offset\"";
+  model.replace(model.find(named), named.size(), "<PhysicalOffsetFrame naie=\"tibia_r_offset\"");
+  const std::string e = ImportError(WriteModel("unnamed_frame", model));
+  EXPECT_NE(e.find("PhysicalOffsetFrame without a name attribute"), std::string::npos) << e;
+}
+
 TEST(OsimImport, SmallKneeByHand) {
   OsimImportOptions options;
   options.parametric_implant = true;

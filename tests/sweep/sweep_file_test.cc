@@ -147,6 +147,18 @@ void AppendFrame(const std::string& path, std::uint64_t length, const std::strin
   out << bytes;
 }
 
+// Found by fuzz_journal under UBSan: decoding an empty vector passed a null pointer to memcpy.
+TEST(Journal, ARecordWithoutOutcomesOrChannelsRoundTrips) {
+  VariantRecord r = Record(1);
+  r.outcomes.clear();
+  r.channels.clear();
+  const std::optional<VariantRecord> back = DeserializeRecord(SerializeRecord(r));
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->index, 1u);
+  EXPECT_TRUE(back->outcomes.empty());
+  EXPECT_TRUE(back->channels.empty());
+}
+
 TEST(Journal, AHugeLengthEndsTheIntactPrefixWithoutAllocating) {
   const std::string path = TempPath("huge.journal");
   const std::string first = SerializeRecord(Record(0));
