@@ -1,4 +1,6 @@
 // Runs the genu binary as a user would and checks its output and exit codes.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,6 +38,18 @@ CommandResult Shell(const std::string& command_line) {
 }
 
 CommandResult Genu(const std::string& args) { return Shell(std::string(GENU_BINARY) + " " + args); }
+
+// `genu outcomes FILE` without its wall-time lines (the one outcome that is a measurement).
+std::string OutcomesWithoutWallTime(const std::string& file) {
+  const CommandResult o = Genu("outcomes " + file);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  std::istringstream in(o.output);
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    if (line.find("wall_time") == std::string::npos) kept += line + "\n";
+  }
+  return kept;
+}
 
 // A short bend (0 -> 10 deg in 0.6 s) for the tests that need a result file.
 const std::string kShortRun =
@@ -404,18 +418,8 @@ values = [-3.0, 3.0]
   const CommandResult m =
       Genu("merge " + dir + "/p0.h5 " + dir + "/p1.h5 -o " + dir + "/merged.h5");
   ASSERT_EQ(m.exit_code, 0) << m.output;
-  auto table = [&](const std::string& file) {
-    // The outcome table without its wall-time column: one line per variant.
-    const CommandResult o = Genu("outcomes " + dir + "/" + file);
-    EXPECT_EQ(o.exit_code, 0) << o.output;
-    std::istringstream in(o.output);
-    std::string line, kept;
-    while (std::getline(in, line)) {
-      if (line.find("wall_time") == std::string::npos) kept += line + "\n";
-    }
-    return kept;
-  };
-  const std::string whole = table("whole.h5"), merged = table("merged.h5");
+  const std::string whole = OutcomesWithoutWallTime(dir + "/whole.h5"),
+                    merged = OutcomesWithoutWallTime(dir + "/merged.h5");
   EXPECT_FALSE(whole.empty());
   EXPECT_EQ(merged, whole);
   const CommandResult bad = Genu("merge " + spec + " -o " + dir + "/bad.h5");
@@ -713,6 +717,178 @@ TEST(CliBadInput, InverseGroundUpWithoutAGroundReactionIsRefused) {
   ExpectBadInput("inverse " + run + " --knee-load ground_up",
                  {"--knee-load ground_up", "ground reaction", "sagittal_external_ground_up"});
   ExpectBadInput("inverse " + run + " --knee-load sideways", {"--knee-load"});
+}
+
+}  // namespace
+
+// Unclear inputs get messages that name what is wrong, and an output never destroys an input.
+namespace {
+
+// A one-variant sweep of the short bend (outcomes only), run once per process (ctest runs the
+// tests as concurrent processes: each has its own folder).
+const std::string& SmallSweepFile() {
+  static const std::string path = [] {
+    const std::string dir = "/tmp/genu_cli_reliability_" + std::to_string(::getpid());
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "/sweep.toml") << R"([sweep]
+name = "one"
+design = "list"
+output = "outcomes"
+)" << genu::test::kShortBendSweepSet << R"([sweep.factors."implant.placement.tibial_slope_deg"]
+values = [3.0]
+)";
+    const CommandResult r = Genu("sweep -q " + dir + "/sweep.toml -o " + dir + "/one.h5");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return dir + "/one.h5";
+  }();
+  return path;
+}
+
+TEST(CliBadInput, SetWithAWordForANumberNamesTheKey) {
+  ExpectBadInput(
+      "simulate -o /tmp/genu_cli_test_set.h5 --set implant.placement.tibial_slope_deg=abc",
+      {"--set implant.placement.tibial_slope_deg=abc",
+       "\"abc\" is not a value for implant.placement.tibial_slope_deg"});
+}
+
+TEST(CliBadInput, SetWithoutAValueNamesTheKey) {
+  ExpectBadInput("simulate -o /tmp/genu_cli_test_set.h5 --set implant.placement.tibial_slope_deg=",
+                 {"no value after '=' for implant.placement.tibial_slope_deg"});
+}
+
+TEST(CliBadInput, ADirectoryAsTheConfigurationIsADirectory) {
+  const std::string dir = "/tmp/genu_cli_test_config_dir";
+  std::filesystem::create_directories(dir);
+  ExpectBadInput("check " + dir, {dir + ": is a directory"});
+  ExpectBadInput("simulate " + dir + " -o /tmp/genu_cli_test_dir.h5", {dir + ": is a directory"});
+  ExpectBadInput("sweep " + dir + " -o /tmp/genu_cli_test_dir.h5",
+                 {dir + ": is a directory, not a sweep specification"});
+  ExpectBadInput("calibrate " + dir + " -o /tmp/genu_cli_test_dir.h5",
+                 {dir + ": is a directory, not a calibration specification"});
+}
+
+TEST(CliBadInput, SimulateOntoItsConfigurationIsRefusedAndLeavesIt) {
+  const std::string text = "[implant.placement]\ntibial_slope_deg = 4.0\n";
+  const std::string config = WriteTemp("onto_input.toml", text);
+  ExpectBadInput("simulate " + config + " -o " + config,
+                 {"-o " + config, "is the configuration file " + config});
+  std::ifstream in(config);
+  std::stringstream now;
+  now << in.rdbuf();
+  EXPECT_EQ(now.str(), text);
+}
+
+TEST(CliBadInput, SimulateOntoAnotherKindOfFileIsRefused) {
+  const std::string notes = WriteTemp("notes.txt", "my notes\n");
+  ExpectBadInput("simulate -o " + notes + kShortRun, {"exists and is not a genu result file"});
+  ExpectBadInput("simulate -o " + SmallSweepFile() + kShortRun,
+                 {"exists and is a genu sweep file"});
+  EXPECT_TRUE(std::filesystem::exists(SmallSweepFile()));
+  ExpectBadInput("simulate -o /tmp" + kShortRun, {"-o /tmp: is a directory"});
+}
+
+TEST(CliBadInput, MergingTheSameShardTwiceIsRefused) {
+  const std::string one = SmallSweepFile(), copy = one + ".copy.h5";
+  std::filesystem::copy_file(one, copy, std::filesystem::copy_options::overwrite_existing);
+  ExpectBadInput("merge " + one + " " + one + " -o /tmp/genu_cli_test_merged.h5",
+                 {"the same file as " + one});
+  ExpectBadInput("merge " + one + " " + copy + " -o /tmp/genu_cli_test_merged.h5",
+                 {copy + ": shard 0/1, as " + one + " is"});
+}
+
+TEST(CliBadInput, ExportGeometryAtANonFiniteTimeIsRefused) {
+  ExpectBadInput("export-geometry /tmp/genu_cli_test_short.h5 --time nan -o /tmp/genu_cli_nan",
+                 {"--time", "must be a finite time"});
+}
+
+TEST(CliBadInput, ReportOfEmptyChannelsNamesThem) {
+  genu::SimulationResult result;
+  result.channels = {{"time_s", "s", "simulation time", {}},
+                     {"flexion_deg", "deg", "knee flexion", {}},
+                     {"lateral_ap_mm", "mm", "lateral AP", {}}};
+  const std::string path = "/tmp/genu_cli_test_empty_channels.h5";
+  genu::WriteSingleRun(path, result, genu::Config::Defaults(),
+                       genu::CurrentProvenance(genu::UtcNow()));
+  const CommandResult r = Genu("report " + path + " -o /tmp/genu_cli_test_empty_report");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("without a finite sample"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("flexion_deg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lateral_ap_mm"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("gnuplot"), std::string::npos) << r.output;
+  const std::string none = "/tmp/genu_cli_test_no_channels.h5";
+  genu::WriteSingleRun(none, genu::SimulationResult{}, genu::Config::Defaults(),
+                       genu::CurrentProvenance(genu::UtcNow()));
+  ExpectBadInput("report " + none + " -o /tmp/genu_cli_test_empty_report",
+                 {"genu_cli_test_no_channels: no channels"});
+}
+
+}  // namespace
+
+namespace {
+
+// genu sweep on a 2 MiB tmpfs that its journal and checkpoint outgrow: it stops with "no space
+// left on device" and a non-zero exit, never by a signal (HDF5's exit handler used to crash on
+// the file whose close failed); on a larger file system the same command resumes to the
+// outcomes of an uninterrupted run.
+TEST(CliDiskFull, ASweepOutOfSpaceStopsCleanlyAndResumesWithNothingLost) {
+  if (geteuid() != 0) GTEST_SKIP() << "the disk-full test mounts a tmpfs: run it as root";
+  const std::string dir = "/tmp/genu_cli_disk_full";
+  std::filesystem::create_directories(dir);
+  if (Shell("mount -t tmpfs -o size=2m tmpfs " + dir).exit_code != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs on " << dir << ": the test needs CAP_SYS_ADMIN";
+  }
+  const std::string spec = WriteTemp("disk_full_sweep.toml", std::string(R"([sweep]
+name = "full"
+design = "list"
+output = "channels"
+channel_points = 101
+)") + genu::test::kShortBendSweepSet + R"([sweep.factors."implant.placement.tibial_slope_deg"]
+values = [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+)");
+  const CommandResult full = Genu("sweep -q " + spec + " -o " + dir + "/full.h5");
+  EXPECT_EQ(full.exit_code, 2) << full.output;
+  EXPECT_NE(full.output.find("genu sweep: no space left on device"), std::string::npos)
+      << full.output;
+  EXPECT_NE(full.output.find("keeps every finished variant"), std::string::npos) << full.output;
+  EXPECT_EQ(full.output.find("HDF5-DIAG"), std::string::npos) << full.output;
+  ASSERT_EQ(Shell("mount -o remount,size=16m " + dir).exit_code, 0);
+  const CommandResult resumed = Genu("sweep -q " + spec + " -o " + dir + "/full.h5");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  const std::string reference = "/tmp/genu_cli_test_disk_full_reference.h5";
+  std::filesystem::remove(reference);
+  ASSERT_EQ(Genu("sweep -q " + spec + " -o " + reference).exit_code, 0);
+  EXPECT_EQ(OutcomesWithoutWallTime(dir + "/full.h5"), OutcomesWithoutWallTime(reference));
+  Shell("umount " + dir);
+}
+
+}  // namespace
+
+namespace {
+
+// Every file of the fuzz corpora (fuzz/corpus/<target>/), given to every command that reads a
+// file, ends in an exit code, never by a signal.
+TEST(CliFuzzCorpora, NoCommandEndsByASignalOnAnyCorpusFile) {
+  const std::filesystem::path corpora = std::filesystem::path(GENU_SOURCE_DIR) / "fuzz/corpus";
+  ASSERT_TRUE(std::filesystem::is_directory(corpora)) << corpora;
+  const std::string out = "/tmp/genu_cli_test_corpus_out";
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(corpora)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const std::string file = entry.path().string();
+    for (const std::string& command :
+         {"check " + file, "outcomes " + file, "summarize " + file + " -o " + out,
+          "report " + file + " -o " + out, "export-geometry " + file + " --time 0 -o " + out,
+          "merge " + file + " -o " + out + ".h5", "inverse " + file + " -o " + out + ".csv",
+          "import-osim " + file + " -o " + out}) {
+      const CommandResult r = Genu(command);
+      EXPECT_GE(r.exit_code, 0) << command << " ended by signal " << -r.exit_code << ":\n"
+                                << r.output;
+      EXPECT_LE(r.exit_code, 2) << command << ":\n" << r.output;
+    }
+  }
+  EXPECT_GT(files, 8);
 }
 
 }  // namespace
