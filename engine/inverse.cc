@@ -84,16 +84,15 @@ void ContactWrench_N(const Workspace& ws, const ContactPair& pair, const Contact
 
 }  // namespace
 
-std::vector<bool> PatellarLigamentBundles(const Model& model) {
-  bool any_named = false;
+bool AnyNamedPatellarLigament(const Model& model) {
   for (const LigamentBundle& b : model.ligaments) {
-    if (JoinsPatellaAndTibia(b) && NamedPatellar(b)) any_named = true;
+    if (JoinsPatellaAndTibia(b) && NamedPatellar(b)) return true;
   }
-  std::vector<bool> out;
-  for (const LigamentBundle& b : model.ligaments) {
-    out.push_back(JoinsPatellaAndTibia(b) && (!any_named || NamedPatellar(b)));
-  }
-  return out;
+  return false;
+}
+
+bool IsPatellarLigament(const LigamentBundle& b, bool any_named) {
+  return JoinsPatellaAndTibia(b) && (!any_named || NamedPatellar(b));
 }
 
 SagittalInverseResult SolveSagittalInverse(const SagittalInverseInput& in) {
@@ -185,11 +184,11 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
 
   // Ligaments: the patellar ligament per newton of its tension, and every other bundle's pull
   // on the shank and on the patella.
-  const std::vector<bool> patellar = PatellarLigamentBundles(model);
+  const bool any_named = AnyNamedPatellarLigament(model);
   double pl_tension = 0.0;
   int pl_count = 0;
   for (size_t i = 0; i < model.ligaments.size(); ++i) {
-    if (!patellar[i]) continue;
+    if (!IsPatellarLigament(model.ligaments[i], any_named)) continue;
     pl_tension += ws.bundle_force_N[i];
     ++pl_count;
   }
@@ -199,7 +198,7 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
     const Eigen::Vector3d r_o = PointPosition(ws, b.origin);
     const Eigen::Vector3d r_i = PointPosition(ws, b.insertion);
     const Eigen::Vector3d dir = (r_o - r_i).normalized();  // insertion -> origin
-    if (patellar[i]) {
+    if (IsPatellarLigament(b, any_named)) {
       const double w = pl_tension > 0.0 ? ws.bundle_force_N[i] / pl_tension : 1.0 / pl_count;
       const bool tibia_is_insertion = b.insertion.body == kTibia;
       const Eigen::Vector3d u = tibia_is_insertion ? dir : Eigen::Vector3d(-dir);
