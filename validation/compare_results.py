@@ -25,18 +25,22 @@ def ignored(name):
     return any(word in lower for word in IGNORED)
 
 
+def kept(names):
+    """A mask of the names (bytes or str) that are not measures of the run."""
+    return np.array([not ignored(n.decode() if isinstance(n, bytes) else str(n)) for n in names],
+                    dtype=bool)
+
+
 def without_run_measures(obj, name):
     """A dataset's value, with the rows or columns that name a measure of the run removed: an
     outcome table's wall_time_s row, a sweep's wall_time_s column of outcomes."""
     value = obj[()]
     if value.dtype.names and "name" in value.dtype.names:
-        keep = [not ignored(n.decode() if isinstance(n, bytes) else str(n)) for n in value["name"]]
-        return value[np.array(keep, dtype=bool)]
+        return value[kept(value["name"])]
     last = name.rsplit("/", 1)[-1]
     names = obj.parent.get(last + "_names") or obj.parent.get(last.rstrip("s") + "_names")
     if names is not None and value.ndim == 2 and value.shape[1] == names.shape[0]:
-        keep = [not ignored(n.decode() if isinstance(n, bytes) else str(n)) for n in names[()]]
-        return value[:, np.array(keep, dtype=bool)]
+        return value[:, kept(names[()])]
     return value
 
 
