@@ -23,3 +23,9 @@ add_subdirectory(cli)
 add_test(NAME BenchmarkCi.ComparisonFailsOnlyBeyondItsThreshold
          COMMAND ${GENU_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/ci_test.py)
 set_tests_properties(BenchmarkCi.ComparisonFailsOnlyBeyondItsThreshold PROPERTIES LABELS cli)
+
+# Every mutation of the catalogue still applies to the source (an edit to a mutated line must
+# carry its catalogue entry along; CI's rotating sample would otherwise fail late).
+add_test(NAME MutationCatalogue.EveryFindTextOccursExactlyOnce
+         COMMAND ${GENU_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mutation/run.py --check)
+set_tests_properties(MutationCatalogue.EveryFindTextOccursExactlyOnce PROPERTIES LABELS cli)

@@ -10,6 +10,7 @@ named test passes. The source file is restored even if the run is interrupted.
   tests/mutation/run.py --only gyroscopic-sign,body-weight-halved
   tests/mutation/run.py --sample 3 --rotate "$(git rev-parse HEAD)"   # CI's rotating sample
   tests/mutation/run.py --budget-s 600 --markdown out.md
+  tests/mutation/run.py --check               # only that every entry still applies
 
 A mutation may carry `equivalent = "why"` in the catalogue when it cannot change any result the
 suite could see; its survival is then expected. Exits 1 if any other mutation that ran
@@ -94,11 +95,16 @@ def main():
                    help="stop starting new mutations after this many seconds (0: no limit)")
     p.add_argument("--timeout-s", type=float, default=900.0, help="per test binary")
     p.add_argument("--markdown", default="", help="also write the table to this file")
+    p.add_argument("--check", action="store_true",
+                   help="only check that every entry's find text occurs exactly once; build nothing")
     a = p.parse_args()
 
     entries = load(a.catalogue)
     for m in entries:
         check(m)
+    if a.check:
+        print(f"run.py: all {len(entries)} mutations apply")
+        return 0
     if a.only:
         ids = [s.strip() for s in a.only.split(",") if s.strip()]
         unknown = [i for i in ids if i not in {m["id"] for m in entries}]
