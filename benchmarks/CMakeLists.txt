@@ -1,7 +1,7 @@
 # Google Benchmark suites; run with build/benchmarks/<name>. Figures are quoted in README.md.
 function(genu_benchmark name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE genu_engine benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE genu_model benchmark::benchmark benchmark::benchmark_main)
 endfunction()
 
 genu_benchmark(reference_benchmark reference_benchmark.cc)

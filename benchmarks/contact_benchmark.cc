@@ -4,7 +4,7 @@
 // in contact with the broad phase off: every point through the four passes}.
 #include <benchmark/benchmark.h>
 
-#include "engine/implant_pcr.h"
+#include "model/implant_pcr.h"
 
 namespace {
 

@@ -2,10 +2,10 @@
 // knee bend, on the embedded reference subject and PCR implant.
 #include <benchmark/benchmark.h>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace {
 

@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <string>
 
-#include "engine/config.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <limits>
 #include <string>
 
-#include "engine/model_builder.h"
 #include "engine/workspace.h"
+#include "model/model_builder.h"
 #include "sweep/journal.h"
 #include "sweep/runner.h"
 #include "sweep/sweep_file.h"

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "engine/version.h"
+#include "model/version.h"
 #include "results/run_file.h"
 #include "sweep/journal.h"
 #include "sweep/record.h"

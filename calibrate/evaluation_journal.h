@@ -18,7 +18,7 @@
 
 #include "calibrate/objective.h"
 #include "calibrate/spec.h"
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 

@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "calibrate/evaluation_journal.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/model_builder.h"
 #include "sweep/parallel.h"
 #include "sweep/record.h"
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "calibrate/spec.h"
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 

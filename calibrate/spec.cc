@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/trial_table.h"
+#include "model/trial_table.h"
 #include "sweep/designs.h"
 #include "sweep/spec_reading.h"
 

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 

@@ -15,6 +15,6 @@ add_executable(genu
   summarize.cc
   sweep.cc
 )
-target_link_libraries(genu PRIVATE genu_calibrate genu_sweep genu_results genu_import genu_engine CLI11::CLI11)
+target_link_libraries(genu PRIVATE genu_calibrate genu_sweep genu_results genu_import genu_model CLI11::CLI11)
 # The binary sits at the top of the build tree: build/genu.
 set_target_properties(genu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

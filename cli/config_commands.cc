@@ -7,8 +7,8 @@
 #include "cli/commands.h"
 #include "cli/run_config.h"
 #include "engine/ground_reaction.h"
-#include "engine/implant_mesh.h"
-#include "engine/model_builder.h"
+#include "model/implant_mesh.h"
+#include "model/model_builder.h"
 
 namespace genu::cli {
 namespace {

@@ -4,8 +4,8 @@
 
 #include "calibrate/solvers.h"
 #include "cli/commands.h"
-#include "engine/embedded.h"
-#include "engine/version.h"
+#include "model/embedded.h"
+#include "model/version.h"
 #include "results/h5.h"
 #include "sweep/parallel.h"
 

@@ -17,8 +17,8 @@
 #include "engine/forward.h"
 #include "engine/ground_reaction.h"
 #include "engine/inverse.h"
-#include "engine/model_builder.h"
 #include "engine/settle.h"
+#include "model/model_builder.h"
 #include "results/run_file.h"
 
 namespace genu::cli {

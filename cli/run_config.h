@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu::cli {
 

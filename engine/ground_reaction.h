@@ -4,7 +4,8 @@
 // of pressure and free moment of each plate, laboratory frame) is registered to the model's
 // ground N (LabRegistration below) and kept as C2 splines of the trial clock. The plates that
 // load the operated foot are summed: force, the moment of each plate's force about the lab
-// origin plus its free moment, and the combined centre of pressure on the floor.
+// origin plus its free moment, and the combined centre of pressure on the floor. Reading and
+// registering the files is model building (model/ground_reaction_reader.h).
 //
 // Bottom-up Newton-Euler through the prescribed foot, tibia and insert (one rigid system below
 // the knee; the insert's mass belongs to it) gives the wrench that the thigh side exerts on the
@@ -112,28 +113,6 @@ struct KneeLoad {
 // The plates, the registration's method, transform (yaw of the foot's axis in the laboratory,
 // offset) and residual, as lines of text for `genu check`.
 std::string DescribeGroundReaction(const GroundReaction& g);
-
-// What ReadGroundReaction reads: the measured activity's keys activity.ground_reaction.*
-// (data/activities/measured.toml, docs/ground_up_loads.md).
-struct GroundReactionSource {
-  std::string csv;                  // ground_reaction.csv
-  std::string foot = "right";       // every plate prefixed "<foot>_fp" loads the operated foot
-  std::vector<std::string> plates;  // or just these prefixes (e.g. "right_fp2"); empty: all
-  double contact_threshold_N = 20.0;
-  double filter_cutoff_hz = 6.0;  // the kinematics' low-pass (activity.filter_cutoff_hz)
-  std::string markers_csv;        // markers.csv; "" for none
-  std::string foot_csv;           // the foot kinematics (foot_kinematics_csv or activity.foot.csv)
-  // "foot_kinematics", "markers", "cop_path", or "auto": the first whose data are given.
-  std::string registration = "auto";
-  Eigen::Vector3d belt_velocity_lab_m_per_s = Eigen::Vector3d::Zero();
-  double start_s = 0.0, end_s = 0.0;                    // the simulated window, trial clock
-  std::string key_prefix = "activity.ground_reaction";  // names the keys in errors
-};
-
-// The operated foot's ground reaction in N. `model` has its time-driven foot motion built: the
-// registration puts the measured foot onto the model's. Bad files, columns, windows or a
-// registration without its data are ConfigErrors naming the key, the file and the rule.
-GroundReaction ReadGroundReaction(const GroundReactionSource& source, const Model& model);
 
 // Bottom-up Newton-Euler through foot, tibia and insert for the kinematics already in ws (the
 // prescribed bodies' accelerations are their bias accelerations in a time-driven activity; in a

@@ -1,5 +1,5 @@
 // The immutable model of one knee: bodies, attachments, force elements, contact geometry,
-// the activity and the solver settings. Built once (engine/model_builder.cc) and shared
+// the activity and the solver settings. Built once (model/model_builder.cc) and shared
 // read-only by every thread; everything that changes during a run lives in a Workspace.
 #pragma once
 
@@ -252,7 +252,7 @@ struct Model {
   Eigen::Matrix<double, kNq, 1> q_initial = Eigen::Matrix<double, kNq, 1>::Zero();
   double initial_quadriceps_force_N = 0.0;
   // The same placement with the patella carried along the groove to the length its ligament
-  // has at full extension (engine/model_builder.cc): settling's first start at a flexed knee
+  // has at full extension (model/model_builder.cc): settling's first start at a flexed knee
   // (engine/settle.h). Equal to q_initial at full extension.
   Eigen::Matrix<double, kNq, 1> q_initial_on_groove = Eigen::Matrix<double, kNq, 1>::Zero();
   // The same placement at full extension: the "placed" reference pose of the ligaments.

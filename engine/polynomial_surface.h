@@ -1,4 +1,4 @@
-// (u, v) => height h = P(u, v), its gradient and the surface normal; least-squares fits.
+// (u, v) => height h = P(u, v), its gradient and the surface normal (fits: model/surface_fit.h).
 //
 // A contact surface is a height field over a chart of its own frame S:
 //
@@ -78,24 +78,5 @@ struct PolynomialSurface {
   // Upper bound of P over the same box from the cells' height bounds alone (no evaluation).
   double CellHeightBound(double u0, double v0, double du, double dv) const;
 };
-
-struct PolynomialFit {
-  int degree = 0;
-  std::vector<double> coefficients;  // graded order, in the raw (u, v) of the samples
-  double rms_residual_m = 0.0;       // sqrt(mean (P(u_k, v_k) - h_k)^2)
-  double max_residual_m = 0.0;       // max |P(u_k, v_k) - h_k|
-};
-
-// Least-squares fit of h ≈ P(u, v) of total degree `degree` to n samples. The monomials are
-// built in centred, scaled variables ((u - u_mid) / u_half, same for v) and solved by
-// column-pivoting Householder QR, then expanded back to raw monomials of (u, v); residuals are
-// measured with the expanded polynomial. Throws std::invalid_argument when there are fewer
-// samples than coefficients or the samples do not determine the polynomial (rank deficient).
-PolynomialFit FitPolynomialSurface(const std::vector<double>& u, const std::vector<double>& v,
-                                   const std::vector<double>& h, int degree);
-
-// The surface of a fit: its chart placed at p_BoSo_B, bounded by `hull`, bounds computed.
-PolynomialSurface FittedSurface(PolynomialSurface::Chart chart, const Eigen::Vector3d& p_BoSo_B,
-                                const PolynomialFit& fit, const ConvexHull& hull);
 
 }  // namespace genu

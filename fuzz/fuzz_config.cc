@@ -2,8 +2,8 @@
 // each of its lines as a --set assignment. A bad input is a ConfigError, never a crash.
 #include <sstream>
 
-#include "engine/config.h"
 #include "fuzz/fuzz_input.h"
+#include "model/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text = genu::fuzz::Text(data, size);

@@ -1,8 +1,8 @@
 // Trial CSV and OpenSim storage (.sto): any bytes, read as either (the first byte chooses), with
 // blank cells an error and as missing samples. A bad file is a ConfigError, never a crash.
-#include "engine/config.h"
-#include "engine/trial_table.h"
 #include "fuzz/fuzz_input.h"
+#include "model/config.h"
+#include "model/trial_table.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

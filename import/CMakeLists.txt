@@ -5,4 +5,4 @@ add_library(genu_import
   osim.cc
   picked_points.cc
 )
-target_link_libraries(genu_import PUBLIC genu_engine PRIVATE tinyxml2::tinyxml2)
+target_link_libraries(genu_import PUBLIC genu_model PRIVATE tinyxml2::tinyxml2)

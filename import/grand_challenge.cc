@@ -9,8 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "engine/config.h"
 #include "import/picked_points.h"
+#include "model/config.h"
 
 namespace genu {
 namespace {

@@ -7,7 +7,7 @@
 // the subject's CT at full extension, +X posterior, +Y superior, +Z medial for this right knee;
 // genu's axes are X anterior, Y superior, Z lateral (docs/frames.md), so p_genu = (-x, y, -z)
 // (implant.file_axes = "-x +y -z"). Each body's points are then expressed in the frame the mesh
-// implant derives from its component (engine/implant_mesh.h): femur and fibula/tibia/patella
+// implant derives from its component (model/implant_mesh.h): femur and fibula/tibia/patella
 // landmarks in F, T (= I at neutral placement) and P. Landmarks the data lack come from the
 // reference subject (data/subjects/reference.toml) scaled by height; every choice is in
 // docs/jw_subject.md.
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/implant_mesh.h"
+#include "model/implant_mesh.h"
 
 namespace genu {
 

@@ -19,8 +19,8 @@
 #include <set>
 #include <sstream>
 
-#include "engine/config.h"
-#include "engine/implant_mesh.h"
+#include "model/config.h"
+#include "model/implant_mesh.h"
 
 namespace genu {
 namespace {

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "engine/model.h"
-#include "engine/stl.h"
+#include "model/stl.h"
 
 namespace genu {
 

@@ -6,6 +6,6 @@ add_library(genu_results
   report.cc
   run_file.cc
 )
-target_link_libraries(genu_results PUBLIC genu_engine ${HDF5_C_LIBRARIES})
+target_link_libraries(genu_results PUBLIC genu_model ${HDF5_C_LIBRARIES})
 target_include_directories(genu_results SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(genu_results PUBLIC ${HDF5_DEFINITIONS})

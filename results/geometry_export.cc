@@ -11,9 +11,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "engine/config.h"
 #include "engine/kinematics.h"
-#include "engine/model_builder.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

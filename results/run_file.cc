@@ -7,7 +7,7 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "engine/version.h"
+#include "model/version.h"
 #include "results/durable.h"
 #include "results/h5.h"
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
 #include "engine/simulate.h"
-#include "engine/version.h"
+#include "model/config.h"
+#include "model/version.h"
 
 namespace genu {
 

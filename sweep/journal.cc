@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 #include "results/durable.h"
 
 namespace genu {

@@ -7,7 +7,7 @@
 #include <exception>
 #include <limits>
 
-#include "engine/model_builder.h"
+#include "model/model_builder.h"
 #include "results/run_file.h"
 
 namespace genu {

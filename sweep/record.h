@@ -9,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/config.h"
 #include "engine/model.h"
-#include "engine/shared_parts.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/shared_parts.h"
 
 namespace genu {
 
@@ -40,7 +40,7 @@ struct RecordLayout {
 RecordLayout MakeRecordLayout(const Model& base_model, int channel_points);
 
 // Builds and runs one variant; never throws (a failure is a record with its reason). With
-// `shared`, the implant geometry is shared with other variants (engine/shared_parts.h).
+// `shared`, the implant geometry is shared with other variants (model/shared_parts.h).
 VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
                          SharedParts* shared = nullptr);
 

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "engine/model_builder.h"
+#include "model/model_builder.h"
 #include "results/durable.h"
 #include "results/run_file.h"
 #include "sweep/journal.h"

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/embedded.h"
+#include "model/embedded.h"
 #include "sweep/spec_reading.h"
 
 namespace genu {

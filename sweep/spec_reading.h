@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 

@@ -29,3 +29,9 @@ set_tests_properties(BenchmarkCi.ComparisonFailsOnlyBeyondItsThreshold PROPERTIE
 add_test(NAME MutationCatalogue.EveryFindTextOccursExactlyOnce
          COMMAND ${GENU_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mutation/run.py --check)
 set_tests_properties(MutationCatalogue.EveryFindTextOccursExactlyOnce PROPERTIES LABELS cli)
+
+# The tree's layering matches docs/architecture.md's component table (engine/ includes nothing
+# of model building).
+add_test(NAME Architecture.IncludesMatchTheDocumentedLayers
+         COMMAND ${GENU_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Architecture.IncludesMatchTheDocumentedLayers PROPERTIES LABELS cli)

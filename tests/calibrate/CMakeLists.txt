@@ -1,7 +1,7 @@
 genu_test(calibrate_tests SOURCES solvers_test.cc LIBS genu_calibrate LABELS unit)
 genu_test(calibration_tests SOURCES calibration_test.cc LIBS genu_calibrate LABELS calibrate)
 genu_test(calibration_fit_tests SOURCES identifiability_test.cc LIBS genu_calibrate LABELS calibrate)
-genu_test(calibrate_cli_tests SOURCES calibrate_cli_test.cc LIBS genu_engine LABELS calibrate)
+genu_test(calibrate_cli_tests SOURCES calibrate_cli_test.cc LIBS genu_model LABELS calibrate)
 genu_test(calibration_resume_tests SOURCES resume_test.cc LIBS genu_calibrate LABELS calibrate)
 genu_test(calibrate_kill_tests SOURCES kill_resume_test.cc LIBS genu_calibrate LABELS calibrate)
 genu_test(calibration_trials_tests SOURCES trials_test.cc LIBS genu_calibrate LABELS calibrate)

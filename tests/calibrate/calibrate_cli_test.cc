@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "engine/config.h"
+#include "model/config.h"
 #include "tests/calibrate/fixture.h"
 
 namespace genu {

@@ -12,9 +12,9 @@
 
 #include "calibrate/calibration.h"
 #include "calibrate/evaluation_journal.h"
-#include "engine/config.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 #include "sweep/record.h"
 #include "tests/calibrate/fixture.h"
 

@@ -22,15 +22,15 @@ genu_test(engine_tests
     trial_table_test.cc
     stl_test.cc
     wrapping_test.cc
-  LIBS genu_engine
+  LIBS genu_model
   LABELS unit)
 
 # The whole default deep knee bend, several times (physiology and convergence).
-genu_test(simulate_tests SOURCES simulate_test.cc LIBS genu_engine LABELS physics)
+genu_test(simulate_tests SOURCES simulate_test.cc LIBS genu_model LABELS physics)
 
 # A short measured-motion run on the shared Grand Challenge data (skips without them).
 genu_test(measured_simulate_tests SOURCES measured_simulate_test.cc LIBS genu_calibrate LABELS physics)
 
 # The inverse solution on the whole model: settled states and a forward bend fed back through it
 # (minutes under the sanitizers, so not in the unit binary).
-genu_test(inverse_model_tests SOURCES inverse_model_test.cc LIBS genu_engine LABELS physics)
+genu_test(inverse_model_tests SOURCES inverse_model_test.cc LIBS genu_model LABELS physics)

@@ -1,6 +1,6 @@
 // The balanced trunk against a hand calculation on a planar model of point masses, and the
 // polynomial fit that carries it into the kinematics.
-#include "engine/balance.h"
+#include "model/balance.h"
 
 #include <gtest/gtest.h>
 

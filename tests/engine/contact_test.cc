@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

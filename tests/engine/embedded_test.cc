@@ -1,11 +1,11 @@
-#include "engine/embedded.h"
+#include "model/embedded.h"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <string>
 
-#include "engine/version.h"
+#include "model/version.h"
 
 namespace genu {
 namespace {

@@ -11,10 +11,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
 #include "engine/workspace.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 #include "tests/shared_data.h"
 
 namespace genu {

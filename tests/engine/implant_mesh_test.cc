@@ -1,4 +1,4 @@
-#include "engine/implant_mesh.h"
+#include "model/implant_mesh.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,8 +12,8 @@
 #include <string>
 
 #include "engine/contact.h"
-#include "engine/model_builder.h"
-#include "engine/stl.h"
+#include "model/model_builder.h"
+#include "model/stl.h"
 #include "tests/shared_data.h"
 
 namespace genu {

@@ -1,4 +1,4 @@
-#include "engine/implant_pcr.h"
+#include "model/implant_pcr.h"
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>

@@ -14,12 +14,12 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
-#include "engine/config.h"
 #include "engine/forward.h"
 #include "engine/inverse.h"
-#include "engine/model_builder.h"
 #include "engine/settle.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 // Counts heap allocations, so that a test can require that a call makes none.
 namespace {

@@ -16,11 +16,11 @@
 #include <memory>
 #include <new>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
 #include "engine/settle.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

@@ -11,11 +11,11 @@
 #include <numbers>
 #include <sstream>
 
-#include "engine/config.h"
 #include "engine/controller.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

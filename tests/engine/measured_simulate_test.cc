@@ -13,11 +13,11 @@
 #include <tuple>
 
 #include "calibrate/objective.h"
-#include "engine/config.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
 #include "engine/time_series.h"
-#include "engine/trial_table.h"
+#include "model/config.h"
+#include "model/model_builder.h"
+#include "model/trial_table.h"
 #include "tests/shared_data.h"
 
 namespace genu {

@@ -1,6 +1,6 @@
 // The default model: placement at zero femur and patella height, slack lengths from the
 // reference-pose strains, settling to the spec's residuals, and the reactions at equilibrium.
-#include "engine/model_builder.h"
+#include "model/model_builder.h"
 
 #include <gtest/gtest.h>
 
@@ -8,11 +8,11 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/balance.h"
-#include "engine/config.h"
 #include "engine/forward.h"
 #include "engine/kinematics.h"
 #include "engine/settle.h"
+#include "model/balance.h"
+#include "model/config.h"
 
 namespace genu {
 namespace {
@@ -173,7 +173,7 @@ SettleResult ExpectSettled(const Model& m, Workspace& ws) {
   return r;
 }
 
-// activity.trunk (engine/balance.h): the default bend balances the centre of mass over the
+// activity.trunk (model/balance.h): the default bend balances the centre of mass over the
 // midfoot with a trunk fitted at build time, behind it only where the weights would otherwise
 // extend the knee; "prescribed" keeps the configured polynomial.
 TEST(ModelBuilder, BalancedTrunkKeepsTheCentreOfMassOverTheMidfoot) {

@@ -7,11 +7,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
 #include "engine/settle.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

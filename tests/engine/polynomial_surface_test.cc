@@ -1,4 +1,5 @@
 #include "engine/polynomial_surface.h"
+#include "model/surface_fit.h"
 
 #include <gtest/gtest.h>
 

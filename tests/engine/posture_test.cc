@@ -13,9 +13,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/config.h"
 #include "engine/forward.h"
-#include "engine/model_builder.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

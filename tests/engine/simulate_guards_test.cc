@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
-#include "engine/model_builder.h"
 #include "engine/simulate.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

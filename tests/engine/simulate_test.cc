@@ -16,8 +16,8 @@
 #include <map>
 #include <sstream>
 
-#include "engine/config.h"
-#include "engine/model_builder.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 
 namespace genu {
 namespace {

@@ -1,6 +1,6 @@
 // The trial-table reader: good files, and each bad-file rule with a message naming the file,
 // the row or column and the rule. Files are written by the test.
-#include "engine/trial_table.h"
+#include "model/trial_table.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 namespace {

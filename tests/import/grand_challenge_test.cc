@@ -9,11 +9,11 @@
 #include <sstream>
 #include <string>
 
-#include "engine/model_builder.h"
 #include "engine/settle.h"
 #include "engine/simulate.h"
-#include "engine/stl.h"
 #include "engine/workspace.h"
+#include "model/model_builder.h"
+#include "model/stl.h"
 #include "tests/shared_data.h"
 
 namespace genu {

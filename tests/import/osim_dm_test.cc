@@ -18,10 +18,10 @@
 #include <sstream>
 #include <vector>
 
-#include "engine/config.h"
 #include "engine/kinematics.h"
-#include "engine/model_builder.h"
 #include "engine/workspace.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 #include "tests/shared_data.h"
 
 namespace genu {

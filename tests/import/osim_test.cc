@@ -12,7 +12,7 @@
 #include <fstream>
 #include <string>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 #include "results/durable.h"
 #include "sweep/journal.h"
 #include "sweep/runner.h"

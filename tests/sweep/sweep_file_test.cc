@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
+#include "model/config.h"
 #include "results/h5.h"
 #include "sweep/journal.h"
 #include "tests/error_of.h"

@@ -1,4 +1,4 @@
-#include "engine/balance.h"
+#include "model/balance.h"
 
 #include <Eigen/QR>
 

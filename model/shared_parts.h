@@ -16,8 +16,8 @@
 #include <string>
 #include <utility>
 
-#include "engine/config.h"
-#include "engine/implant_pcr.h"
+#include "model/config.h"
+#include "model/implant_pcr.h"
 
 namespace genu {
 

@@ -44,9 +44,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/config.h"
 #include "engine/contact.h"
 #include "engine/polynomial_surface.h"
+#include "model/config.h"
 
 namespace genu {
 

@@ -1,4 +1,4 @@
-#include "engine/stl.h"
+#include "model/stl.h"
 
 #include <Eigen/Geometry>
 

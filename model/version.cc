@@ -1,4 +1,4 @@
-#include "engine/version.h"
+#include "model/version.h"
 
 #include <toml++/toml.h>
 #include <Eigen/Core>

@@ -9,14 +9,14 @@
 // reference pose.
 #pragma once
 
-#include "engine/config.h"
 #include "engine/model.h"
-#include "engine/shared_parts.h"
+#include "model/config.h"
+#include "model/shared_parts.h"
 
 namespace genu {
 
 // With `shared`, the implant geometry comes from (and goes to) that cache of immutable parts
-// (engine/shared_parts.h).
+// (model/shared_parts.h).
 Model BuildModel(const Config& config, SharedParts* shared = nullptr);
 
 // Signed depth (m) of the deepest cloud point of a contact pair at coordinates q: positive

@@ -1,4 +1,4 @@
-#include "engine/implant_mesh.h"
+#include "model/implant_mesh.h"
 
 #include <Eigen/Geometry>
 
@@ -10,7 +10,8 @@
 #include <sstream>
 #include <tuple>
 
-#include "engine/stl.h"
+#include "model/stl.h"
+#include "model/surface_fit.h"
 
 namespace genu {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/shared_parts.h"
+#include "model/shared_parts.h"
 
 #include <variant>
 

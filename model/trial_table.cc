@@ -1,4 +1,4 @@
-#include "engine/trial_table.h"
+#include "model/trial_table.h"
 
 #include <cctype>
 #include <cerrno>
@@ -10,7 +10,7 @@
 #include <limits>
 #include <sstream>
 
-#include "engine/config.h"
+#include "model/config.h"
 
 namespace genu {
 namespace {

@@ -1,4 +1,4 @@
-#include "engine/embedded.h"
+#include "model/embedded.h"
 
 #include <stdexcept>
 #include <string>

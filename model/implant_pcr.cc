@@ -1,4 +1,4 @@
-#include "engine/implant_pcr.h"
+#include "model/implant_pcr.h"
 
 #include <Eigen/Geometry>
 
@@ -7,6 +7,8 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+
+#include "model/surface_fit.h"
 
 namespace genu {
 namespace {

@@ -19,7 +19,7 @@
 
 namespace genu {
 
-struct ParsedToml;  // a parsed TOML document (engine/config.cc)
+struct ParsedToml;  // a parsed TOML document (model/config.cc)
 
 // A configuration problem: names the source (file), the key, the value and the rule broken.
 class ConfigError : public std::runtime_error {
@@ -47,7 +47,7 @@ class Config {
   // folder); the file's own keys follow. A missing file or a cycle is a problem naming the file,
   // the key, the value and the rule (docs/design_rationale.md).
   void MergeFile(const std::string& path);
-  // Whether `source` names an embedded data file (data/..., engine/embedded.h) rather than a
+  // Whether `source` names an embedded data file (data/..., model/embedded.h) rather than a
   // file on disk: relative file paths set by an embedded file resolve against the working
   // directory, those set by a file on disk against that file's folder.
   static bool IsEmbeddedSource(std::string_view source);

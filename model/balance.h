@@ -29,7 +29,7 @@
 // mass matrix apply unchanged. Where the midfoot lies ahead of the knee's neutral point
 // (KneeNeutralCentreOfMass: near full extension, the knee centre behind the midfoot) the
 // target is that point instead, as the quadriceps cannot hold weights that extend the knee
-// (engine/model_builder.cc, docs/deep_knee_bend.md §8).
+// (model/model_builder.cc, docs/deep_knee_bend.md §8).
 #pragma once
 
 #include <vector>

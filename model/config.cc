@@ -1,4 +1,4 @@
-#include "engine/config.h"
+#include "model/config.h"
 
 #include <toml++/toml.h>
 
@@ -11,7 +11,7 @@
 #include <optional>
 #include <sstream>
 
-#include "engine/embedded.h"
+#include "model/embedded.h"
 
 namespace genu {
 

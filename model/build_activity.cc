@@ -1,0 +1,469 @@
+#include "model/build_steps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "engine/ground_reaction.h"
+#include "engine/kinematics.h"
+#include "engine/small_matrix.h"
+#include "model/balance.h"
+#include "model/ground_reaction_reader.h"
+#include "model/trial_table.h"
+
+namespace genu {
+namespace build {
+namespace {
+
+// A flexion-driven activity (deep knee bend): the ramp and the polynomials of flexion.
+void ReadFlexionActivity(const Config& c, Model& m) {
+  m.driver = ActivityDriver::kFlexion;
+  FlexionProfile& f = m.flexion;
+  f.start_deg = c.Number("activity.start_flexion_deg", -10.0, 160.0);
+  f.end_deg = c.Number("activity.end_flexion_deg", -10.0, 160.0);
+  f.duration_s = c.Number("activity.duration_s", 0.01, 1000.0);
+  f.blend_s = c.Number("activity.blend_s", 0.0, f.duration_s / 2);
+  PrescribedMotion& pm = m.motion;
+  pm.tibia_lean_deg = ParsePolynomial(c, "activity.tibia_lean_poly_deg");
+  // The trunk: the polynomial as given, or (balanced) solved once the pose is placed.
+  const std::string trunk = c.String("activity.trunk");
+  if (trunk != "prescribed" && trunk != "balanced") {
+    c.Problem("activity.trunk",
+              "valid values are \"prescribed\" (activity.trunk_flexion_poly_deg) and "
+              "\"balanced\" (the centre of mass over the midfoot, model/balance.h)");
+  }
+  pm.trunk_flexion_deg = ParsePolynomial(c, "activity.trunk_flexion_poly_deg");
+  pm.foot_start_flexion_deg = c.Number("activity.foot_start_flexion_deg", -10.0, 160.0);
+  pm.foot_rotation_deg[0] = ParsePolynomial(c, "activity.foot_rotation_x_poly_deg");
+  pm.foot_rotation_deg[1] = ParsePolynomial(c, "activity.foot_rotation_y_poly_deg");
+  pm.foot_rotation_deg[2] = ParsePolynomial(c, "activity.foot_rotation_z_poly_deg");
+  ReadMusclesAndController(c, m);
+}
+
+// "<source>: <key> = <value>: <rule>" for a key whose value breaks a rule found here.
+[[noreturn]] void Reject(const Config& c, const std::string& key, const std::string& rule) {
+  throw ConfigError(c.entries().find(key)->second.source + ": " + key + " = " + c.Text(key) + ": " +
+                    rule);
+}
+
+// A file named by key: relative paths resolve against the directory of the configuration
+// file that set the key (against the working directory for --set and the embedded defaults).
+std::string ResolvePath(const Config& c, const std::string& key) {
+  const std::string value = c.String(key);
+  if (value.empty()) Reject(c, key, "a measured activity needs this file");
+  const std::filesystem::path path(value);
+  if (path.is_absolute()) return value;
+  const auto it = c.entries().find(key);
+  const std::string& source = it->second.source;
+  if (source == "--set" || Config::IsEmbeddedSource(source)) return value;
+  return (std::filesystem::path(source).parent_path() / path).lexically_normal().string();
+}
+
+// A trial column by the name a key maps it to, times `key`_deg_per_unit when the activity has
+// that key (the kinematics table's angles), resampled at times t (trial clock) through the
+// filtered spline of the column; "" maps to nothing (zeros).
+std::vector<double> MappedColumn(const Config& c, const TrialTable& table,
+                                 const std::vector<double>& time, const std::string& key,
+                                 double cutoff_hz, const std::vector<double>& t) {
+  const std::string name = c.String(key);
+  if (name.empty()) return std::vector<double>(t.size(), 0.0);
+  std::vector<double> y = table.Column(name, key);
+  const std::string scale_key = key + "_deg_per_unit";
+  if (c.Has(scale_key)) {
+    const double scale = c.Number(scale_key, -1e6, 1e6);
+    if (scale == 0.0)
+      Reject(c, scale_key, "must not be 0 (a sign and a unit factor, e.g. -57.2958)");
+    for (double& v : y) v *= scale;
+  }
+  if (cutoff_hz > 0.0) {
+    // The filter assumes uniform sampling: every interval within 1 % of the mean one.
+    const double dt = (time.back() - time.front()) / (time.size() - 1);
+    for (size_t i = 1; i < time.size(); ++i) {
+      if (std::abs(time[i] - time[i - 1] - dt) > 0.01 * dt) {
+        std::ostringstream rule;
+        rule << "the low-pass filter needs uniformly sampled rows, but " << table.path << " steps "
+             << time[i] - time[i - 1] << " s at data row " << i + 1 << " against a mean of " << dt
+             << " s (set 0 to turn the filter off)";
+        Reject(c, "activity.filter_cutoff_hz", rule.str());
+      }
+    }
+    y = LowPassZeroPhase(y, dt, cutoff_hz);
+  }
+  const CubicSpline spline(time, y);
+  std::vector<double> out(t.size());
+  for (size_t i = 0; i < t.size(); ++i) out[i] = spline(t[i]);
+  return out;
+}
+
+// The measured activity's loading (MODEL.md §7.1, docs/ground_up_loads.md): activity.load is
+// "weights" (top-down) or "ground_reaction"; activity.ground_reaction.* names the force plates,
+// the foot they load and the registration of the laboratory frame. A trial with plates has its
+// ground reaction read (and written out) under either loading.
+void ReadGroundLoad(const Config& c, Model& m, double start, double end) {
+  const std::string load = c.String("activity.load");
+  if (load == "weights") {
+    m.load = ActivityLoad::kWeights;
+  } else if (load == "ground_reaction") {
+    m.load = ActivityLoad::kGroundReaction;
+  } else {
+    c.Problem("activity.load",
+              "valid values are \"weights\" (the segment weights above the knee, top-down) and "
+              "\"ground_reaction\" (the measured force plates, from the ground up)");
+    return;
+  }
+  const std::string p = "activity.ground_reaction";
+  if (c.String(p + ".csv").empty()) {
+    if (m.load == ActivityLoad::kGroundReaction) {
+      c.Problem(p + ".csv",
+                "activity.load = \"ground_reaction\" needs the trial's force plates "
+                "(ground_reaction.csv)");
+    }
+    return;
+  }
+  GroundReactionSource src;
+  src.key_prefix = p;
+  src.csv = ResolvePath(c, p + ".csv");
+  src.foot = c.String(p + ".foot");
+  if (src.foot != "right" && src.foot != "left") {
+    c.Problem(p + ".foot", "valid values are \"right\" and \"left\" (the column prefix)");
+    return;
+  }
+  std::stringstream plates(c.String(p + ".plates"));
+  for (std::string plate; std::getline(plates, plate, ',');) {
+    plate.erase(0, plate.find_first_not_of(' '));
+    plate.erase(plate.find_last_not_of(' ') + 1);
+    if (!plate.empty()) src.plates.push_back(plate);
+  }
+  src.contact_threshold_N = c.Number(p + ".contact_threshold_n", 1.0, 1e4);
+  src.filter_cutoff_hz = c.Number("activity.filter_cutoff_hz", 0.0, 1e3);
+  if (!c.String(p + ".markers_csv").empty()) src.markers_csv = ResolvePath(c, p + ".markers_csv");
+  for (const std::string& key : {p + ".foot_kinematics_csv", std::string("activity.foot.csv")}) {
+    if (c.String(key).empty()) continue;
+    src.foot_csv = ResolvePath(c, key);
+    break;
+  }
+  src.registration = c.String(p + ".registration");
+  src.belt_velocity_lab_m_per_s = c.Vector3(p + ".belt_velocity_lab_m_per_s");
+  src.start_s = start;
+  src.end_s = end;
+  try {
+    m.ground_reaction = ReadGroundReaction(src, m);
+  } catch (const ConfigError& e) {
+    if (!c.collecting()) throw;
+    c.Report(e.what());
+    return;
+  }
+  if (m.load == ActivityLoad::kGroundReaction) {
+    // The hip closure holds the upper chain: the upper body is no weight on the hip, the hip
+    // spring's ML force is part of the measured load, and the hip posture moment passes the
+    // muscles' pull on the pelvis on to the femur (docs/ground_up_loads.md).
+    m.posture.hip = true;
+    m.hip_spring = HipSpring{};
+  }
+}
+
+// Co-contraction from EMG (activity.emg, docs/ground_up_loads.md): a group with a gain
+// (N per volt of envelope) > 0 follows its column's linear envelope, the signal less its mean,
+// rectified and passed through the zero-phase low-pass at envelope_cutoff_hz (Winter 2009,
+// §9.2), times the gain. The gains are what calibration fits.
+void ReadEmgCoContraction(const Config& c, Model& m, double start, double end) {
+  const std::string p = "activity.emg";
+  const double gains[2] = {c.Number(p + ".hamstrings_n_per_v", 0.0, 1e6),
+                           c.Number(p + ".gastrocnemius_n_per_v", 0.0, 1e6)};
+  if (gains[0] == 0.0 && gains[1] == 0.0) return;
+  if (c.String(p + ".csv").empty()) {
+    c.Problem(p + ".csv", "a gain of activity.emg is set, so the EMG table is needed");
+    return;
+  }
+  const TrialTable table = ReadTrialTable(ResolvePath(c, p + ".csv"));
+  const std::vector<double>& time = table.TimeColumn("time_s", p + ".csv");
+  if (time.front() > start || time.back() < end) {
+    Reject(c, p + ".csv",
+           "its time_s does not cover the window [activity.start_s, activity.end_s]");
+  }
+  const double dt = (time.back() - time.front()) / (time.size() - 1);
+  const double cutoff = c.Number(p + ".envelope_cutoff_hz", 0.1, 1e3);
+  if (cutoff >= 0.5 / dt)
+    Reject(c, p + ".envelope_cutoff_hz", "must lie below the Nyquist frequency");
+  const char* groups[2] = {"hamstrings", "gastrocnemius"};
+  for (int g = 0; g < 2; ++g) {
+    if (gains[g] == 0.0) continue;
+    const std::string key = p + "." + groups[g] + "_column";
+    std::vector<double> y = table.Column(c.String(key), key);
+    double mean = 0.0;
+    for (double v : y) mean += v;
+    mean /= static_cast<double>(y.size());
+    for (double& v : y) v = std::abs(v - mean);
+    y = LowPassZeroPhase(y, dt, cutoff);
+    // Every tenth sample (120 Hz at 1200 Hz) carries the envelope's band in full.
+    std::vector<double> t, f;
+    for (size_t i = 0; i < y.size(); i += 10) {
+      t.push_back(time[i]);
+      f.push_back(gains[g] * std::max(0.0, y[i]));
+    }
+    CubicSpline& out = g == 0 ? m.timed.hamstrings_force_N : m.timed.gastrocnemius_force_N;
+    if (!out.empty()) {
+      c.Problem(key, std::string("the ") + groups[g] + " follow a time table already (activity." +
+                         groups[g] + "_time_table_s_n): one source per group");
+      continue;
+    }
+    out = CubicSpline(t, f);
+  }
+}
+
+// A time-driven activity from a measured trial (MODEL.md §7): the knee flexion the controller
+// tracks, the tibia's lean on the foot from the ankle angle, the foot's heel rise (optional
+// second table) and the pelvis's flexion in ground from the sagittal chain
+//   trunk = hip flexion - knee flexion + tibia lean in ground + trunk_flexion_offset_deg,
+//   tibia lean in ground = heel rise - ankle plantar flexion,
+// all in degrees (docs/activities.md).
+void ReadMeasuredActivity(const Config& c, Model& m) {
+  m.driver = ActivityDriver::kTime;
+  TimedMotion& tm = m.timed;
+  const TrialTable table = ReadTrialTable(ResolvePath(c, "activity.kinematics_csv"));
+  // The trial's clock in s: the time column times its unit (1 for seconds; a cycle's duration
+  // / 100 for a table over % of the cycle).
+  std::vector<double> time =
+      table.TimeColumn(c.String("activity.columns.time"), "activity.columns.time");
+  const double time_scale = c.Number("activity.time_scale_s_per_unit", 0.0, 1e6);
+  if (!(time_scale > 0.0)) Reject(c, "activity.time_scale_s_per_unit", "must be > 0");
+  for (double& t : time) t *= time_scale;
+  const double cutoff = c.Number("activity.filter_cutoff_hz", 0.0, 1e3);
+  const double dt = (time.back() - time.front()) / (time.size() - 1);
+  if (cutoff > 0.0 && cutoff >= 0.5 / dt) {
+    std::ostringstream rule;
+    rule << "must lie below the Nyquist frequency of " << table.path << " (" << 0.5 / dt << " Hz)";
+    Reject(c, "activity.filter_cutoff_hz", rule.str());
+  }
+  // The window inside the data, and the mapped columns present: each problem is reported
+  // (all of them when the configuration collects problems) before any column is read.
+  const size_t problems_before = c.problems().size();
+  std::ostringstream range;
+  range << "the data of " << table.path << " span [" << time.front() << ", " << time.back()
+        << "] s";
+  const double start = c.Number("activity.start_s");
+  const double end = c.Number("activity.end_s");
+  if (start < time.front() || start >= time.back()) {
+    c.Problem("activity.start_s", "outside the trial (" + range.str() + ")");
+  }
+  if (end <= start || end > time.back()) {
+    c.Problem("activity.end_s",
+              "must lie after activity.start_s and inside the trial (" + range.str() + ")");
+  }
+  std::string present;
+  for (const std::string& n : table.names) present += (present.empty() ? "" : ", ") + n;
+  for (const char* key : {"activity.columns.knee_flexion", "activity.columns.hip_flexion",
+                          "activity.columns.ankle_plantar_flexion"}) {
+    const std::string name = c.String(key);
+    if (name.empty() && std::string(key) == "activity.columns.knee_flexion") {
+      c.Problem(key, "the knee flexion must be mapped to a column");
+    } else if (!name.empty() && !table.HasColumn(name)) {
+      c.Problem(key, "no column \"" + name + "\" in " + table.path +
+                         " (columns present: " + present + ")");
+    }
+  }
+  if (c.problems().size() > problems_before) return;  // collecting: the rest needs them
+  tm.trial_start_s = start;
+
+  const std::vector<double> knee =
+      MappedColumn(c, table, time, "activity.columns.knee_flexion", cutoff, time);
+  const std::vector<double> hip =
+      MappedColumn(c, table, time, "activity.columns.hip_flexion", cutoff, time);
+  const std::vector<double> ankle =
+      MappedColumn(c, table, time, "activity.columns.ankle_plantar_flexion", cutoff, time);
+  // Heel rise from the foot's own table, on the leg table's clock.
+  std::vector<double> heel(time.size(), 0.0);
+  if (!c.String("activity.foot.csv").empty()) {
+    const TrialTable foot = ReadTrialTable(ResolvePath(c, "activity.foot.csv"));
+    const std::vector<double>& foot_time =
+        foot.TimeColumn(c.String("activity.foot.time_column"), "activity.foot.time_column");
+    if (foot_time.front() > start || foot_time.back() < end) {
+      std::ostringstream rule;
+      rule << "its time column spans [" << foot_time.front() << ", " << foot_time.back()
+           << "] s, which does not cover the window [" << start << ", " << end
+           << "] s of activity.start_s and activity.end_s";
+      Reject(c, "activity.foot.csv", foot.path + ": " + rule.str());
+    }
+    heel = MappedColumn(c, foot, foot_time, "activity.foot.heel_rise_column", cutoff, time);
+    const double offset = c.Number("activity.foot.heel_rise_offset_deg", -90.0, 90.0);
+    for (double& h : heel) h -= offset;
+  }
+  // The upper body's centre of mass lies on the pelvis frame's +Y; for a data pelvis frame that
+  // is tilted in quiet standing (JW's: -11.7 deg by the chain) the offset stands it upright.
+  const double trunk_offset = c.Number("activity.trunk_flexion_offset_deg", -90.0, 90.0);
+  std::vector<double> lean(time.size()), trunk(time.size());
+  for (size_t i = 0; i < time.size(); ++i) {
+    lean[i] = -ankle[i];
+    trunk[i] = hip[i] - knee[i] + heel[i] + lean[i] + trunk_offset;
+  }
+  tm.desired_flexion_deg = CubicSpline(time, knee);
+  tm.foot_heel_rise_deg = CubicSpline(time, heel);
+  tm.tibia_lean_deg = CubicSpline(time, lean);
+  tm.trunk_flexion_deg = CubicSpline(time, trunk);
+
+  // Foot pivots: the heel at the ground origin, then the forefoot from the switch on.
+  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMm;
+  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMm;
+  const double pivot_switch = c.Number("activity.foot.pivot_switch_s");
+  tm.pivot_switch_s = pivot_switch > start ? pivot_switch - start : 1e300;
+  if (pivot_switch > end) tm.pivot_switch_s = 1e300;
+  {
+    const double heel_rad = -tm.foot_heel_rise_deg(std::min(pivot_switch, end)) * kDeg;
+    const Eigen::Matrix3d R_NFoot = ToEigen(RotZ(heel_rad));
+    const Eigen::Vector3d p_NoFoot_N = m.p_NoGround_N - R_NFoot * tm.p_FootoHeel_Foot;
+    tm.p_NoForefoot_N = p_NoFoot_N + R_NFoot * tm.p_FootoForefoot_Foot;
+  }
+
+  // Upper-body weight shift windows (trial clock in the file, activity clock in the model).
+  const std::vector<double> windows = c.Numbers("activity.torso_mass.windows_s");
+  if (windows.size() % 2 != 0) {
+    Reject(c, "activity.torso_mass.windows_s",
+           "expected pairs [start, end, start, end, ...] of trial time, s");
+  }
+  for (size_t i = 0; i < windows.size(); i += 2) {
+    if (windows[i + 1] <= windows[i]) {
+      Reject(c, "activity.torso_mass.windows_s", "every window must end after it starts");
+    }
+    m.torso_mass.windows_s.push_back({windows[i] - start, windows[i + 1] - start});
+  }
+  m.torso_mass.factor = c.Number("activity.torso_mass.factor", 0.0, 10.0);
+  m.torso_mass.ramp_s = c.Number("activity.torso_mass.ramp_s", 0.0, 1.0);
+
+  // Co-contraction tables [t0, F0, t1, F1, ...] of trial time (s) and force (N).
+  for (const char* group : {"hamstrings", "gastrocnemius"}) {
+    const std::string key = std::string("activity.") + group + "_time_table_s_n";
+    const std::vector<double> table = c.Numbers(key);
+    if (table.empty()) continue;
+    if (table.size() % 2 != 0 || table.size() < 4) {
+      Reject(c, key, "expected pairs [time_s, force_n, ...], at least two");
+    }
+    std::vector<double> t, f;
+    for (size_t i = 0; i < table.size(); i += 2) {
+      if (!t.empty() && !(table[i] > t.back())) Reject(c, key, "times must increase strictly");
+      t.push_back(table[i]);
+      f.push_back(table[i + 1]);
+    }
+    if (t.front() > start || t.back() < end) {
+      Reject(c, key, "the table's times must cover the window [activity.start_s, activity.end_s]");
+    }
+    (std::string(group) == "hamstrings" ? tm.hamstrings_force_N : tm.gastrocnemius_force_N) =
+        CubicSpline(t, f);
+  }
+
+  ReadEmgCoContraction(c, m, start, end);
+
+  // The flexion profile keeps the start flexion (initial pose) and the window's length.
+  m.flexion.start_deg = tm.desired_flexion_deg(start);
+  m.flexion.end_deg = tm.desired_flexion_deg(end);
+  m.flexion.duration_s = end - start;
+  m.flexion.blend_s = 0.0;
+  ReadMusclesAndController(c, m);
+  ReadGroundLoad(c, m, start, end);
+}
+
+}  // namespace
+
+void ReadActivity(const Config& c, Model& m) {
+  const std::string type = c.String("activity.type");
+  if (type == "measured") {
+    ReadMeasuredActivity(c, m);
+  } else {
+    ReadFlexionActivity(c, m);
+  }
+  if (m.controller.feedforward && m.load != ActivityLoad::kGroundReaction) {
+    c.Problem("activity.controller.feedforward",
+              "\"inverse\" needs activity.load = \"ground_reaction\" (the knee's load that the "
+              "feed-forward balances comes from the force plates)");
+  }
+}
+
+void SetBalancedTrunk(const Config& c, Model& m) {
+  constexpr double kMarginDeg = 5.0, kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0;
+  constexpr double kFitToleranceDeg = 0.1, kMaxFitErrorDeg = 0.5, kSmoothingM = 10e-3;
+  const double lo = std::min(m.flexion.start_deg, m.flexion.end_deg) - kMarginDeg;
+  const double hi = std::max(m.flexion.start_deg, m.flexion.end_deg) + kMarginDeg;
+  const int n = static_cast<int>(std::ceil(hi - lo)) + 1;
+  std::vector<double> flexion(n), trunk(n);
+  VectorQ q = m.q_initial;
+  for (int i = 0; i < n; ++i) {
+    flexion[i] = lo + (hi - lo) * i / (n - 1);
+    q[kKneeFlexion] = flexion[i] * kDeg;
+    const double neutral = KneeNeutralCentreOfMass(m, q);
+    const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
+    const TrunkBalance balance = SolveBalancedTrunk(m, q, target);
+    trunk[i] = balance.trunk_deg;
+    if (!(trunk[i] >= kMinTrunkDeg && trunk[i] <= kMaxTrunkDeg)) {
+      std::ostringstream rule;
+      rule << "at " << flexion[i] << " deg of knee flexion no trunk flexion within ["
+           << kMinTrunkDeg << ", " << kMaxTrunkDeg
+           << "] deg brings the centre of mass over the midfoot (";
+      if (std::isnan(trunk[i])) {
+        rule << "the upper body's centre of mass would have to lie " << balance.reach_ratio
+             << " times its distance from the hip ahead of it";
+      } else {
+        rule << "it needs " << trunk[i] << " deg";
+      }
+      rule << "); use \"prescribed\" with activity.trunk_flexion_poly_deg";
+      Reject(c, "activity.trunk", rule.str());
+    }
+  }
+  const PolynomialCurveFit fit = FitPolynomialCurve(flexion, trunk, kFitToleranceDeg, 10);
+  if (fit.max_error > kMaxFitErrorDeg) {
+    std::ostringstream rule;
+    rule << "the balanced trunk is not a smooth function of knee flexion: a polynomial misses "
+            "it by "
+         << fit.max_error << " deg at " << fit.worst_x
+         << " deg (a kink in the prescribed foot rotation?); use \"prescribed\"";
+    Reject(c, "activity.trunk", rule.str());
+  }
+  m.motion.trunk_flexion_deg = fit.polynomial;
+}
+
+void SetActivityReferences(Model& m) {
+  std::array<Mat3<double>, kNumBodies> R;
+  std::array<Vec3<double>, kNumBodies> p;
+  BodyPoses<double>(m, m.q_initial.data(), 0.0, R, p);
+  m.hip_spring.z0_m = p[kPelvis].z;
+}
+
+void ReadMusclesAndController(const Config& c, Model& m) {
+  m.hamstrings_force_N = ParsePolynomial(c, "activity.hamstrings_poly_n");
+  m.gastrocnemius_force_N = ParsePolynomial(c, "activity.gastrocnemius_poly_n");
+  ControllerGains& g = m.controller;
+  g.period_s = c.Number("activity.controller.period_s", 1e-5, 0.1);
+  g.kp_N_per_deg = c.Number("activity.controller.kp_n_per_deg", 0.0, 1e6);
+  g.ki_N_per_deg_s = c.Number("activity.controller.ki_n_per_deg_s", 0.0, 1e6);
+  g.kd_N_s_per_deg = c.Number("activity.controller.kd_n_s_per_deg", 0.0, 1e6);
+  g.kacc_N_s2_per_deg = c.Number("activity.controller.kacc_n_s2_per_deg", 0.0, 1e6);
+  const std::string feedforward = c.String("activity.controller.feedforward");
+  if (feedforward != "none" && feedforward != "inverse") {
+    c.Problem("activity.controller.feedforward",
+              "valid values are \"none\" (the PID alone) and \"inverse\" (the inverse "
+              "solution's quadriceps force for the ground-up load, plus the PID)");
+  }
+  g.feedforward = feedforward == "inverse";
+  g.feedforward_time_constant_s =
+      c.Number("activity.controller.feedforward_time_constant_s", 0.0, 10.0);
+  // Posture moments (docs/posture_moments.md): "static" or "none".
+  auto posture = [&](const char* key) {
+    const std::string value = c.String(key);
+    if (value != "static" && value != "none") {
+      c.Problem(key,
+                "valid values are \"static\" (the joint's muscles hold the prescribed body) "
+                "and \"none\" (the prescription alone holds it)");
+    }
+    return value == "static";
+  };
+  m.posture.hip = posture("activity.hip_moment");
+  m.posture.ankle = posture("activity.ankle_moment");
+  // The contralateral hip (MODEL.md §5.5): an ML spring and damper on the hip centre.
+  m.hip_spring.stiffness_N_per_m =
+      c.Number("activity.hip_spring.stiffness_n_per_mm", 0.0, 1e4) / kMm;
+  m.hip_spring.damping_N_s_per_m =
+      c.Number("activity.hip_spring.damping_n_s_per_mm", 0.0, 1e3) / kMm;
+}
+
+}  // namespace build
+
+}  // namespace genu

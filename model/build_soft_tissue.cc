@@ -1,0 +1,96 @@
+#include "model/build_steps.h"
+
+#include "engine/kinematics.h"
+
+namespace genu {
+namespace build {
+namespace {
+
+// Ligaments the implant family keeps (MODEL.md §6): a PCR knee has no ACL.
+bool Retained(const std::string& implant_family, const std::string& bundle) {
+  if (implant_family == "pcr") return bundle.rfind("acl_", 0) != 0;
+  return true;
+}
+
+}  // namespace
+
+std::string ImplantFamily(const Config& c, const std::string& type) {
+  return type == "mesh" ? c.String("implant.family") : type;
+}
+
+void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) {
+  for (const std::string& name : c.Children("subject.ligaments")) {
+    if (!Retained(implant_type, name)) continue;
+    const std::string p = "subject.ligaments." + name;
+    LigamentBundle lig;
+    lig.name = name;
+    lig.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
+    lig.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
+    lig.law.stiffness_N_per_m = c.Number(p + ".stiffness_n_per_mm", 0.0, 1e5) / kMm;
+    lig.law.reference_strain = c.Number(p + ".e1_strain", 1e-4, 0.5);
+    lig.law.damping_s = c.Number(p + ".damping_s", 0.0, 1.0);
+    // The reference-pose strain is turned into a slack length once the pose is known.
+    lig.law.slack_length_m = c.Number(p + ".reference_pose_strain", -0.9, 0.9);
+    m.ligaments.push_back(lig);
+  }
+  for (const std::string& name : c.Children("subject.muscles")) {
+    const std::string p = "subject.muscles." + name;
+    MuscleFibre f;
+    f.name = name;
+    f.group = ParseMuscleGroup(c, p + ".group");
+    f.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
+    f.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
+    f.share = c.Number(p + ".share", 0.0, 1.0);
+    m.muscles.push_back(f);
+  }
+  // Wrap cylinders (engine/wrapping.h): every fibre of the named group wraps on its cylinder.
+  for (const std::string& name : c.Children("subject.wrapping")) {
+    const std::string p = "subject.wrapping." + name;
+    if (!c.Bool(p + ".enabled")) continue;
+    WrapCylinder cyl;
+    cyl.name = name;
+    cyl.body = ParseBody(c, p + ".body");
+    cyl.p_BoC_B = c.Vector3(p + ".center_mm") * kMm;
+    cyl.radius_m = c.Number(p + ".radius_mm", 1.0, 200.0) * kMm;
+    const MuscleGroup g = ParseMuscleGroup(c, p + ".group");
+    m.wrap_cylinders.push_back(cyl);
+    for (MuscleFibre& f : m.muscles) {
+      if (f.group == g) f.wrap_cylinder = static_cast<int>(m.wrap_cylinders.size()) - 1;
+    }
+  }
+}
+
+ReferencePoseSpec ReadReferencePose(const Config& c) {
+  const std::string p = "subject.reference_pose";
+  ReferencePoseSpec spec;
+  const std::string source = c.String(p + ".source");
+  if (source != "placed" && source != "given") {
+    c.Problem(p + ".source", "valid sources are placed, given");
+  }
+  spec.placed = source != "given";
+  const Eigen::Vector3d knee_deg = c.Vector3(p + ".knee_angles_deg");
+  const Eigen::Vector3d knee_mm = c.Vector3(p + ".knee_translation_mm");
+  const Eigen::Vector3d pf_deg = c.Vector3(p + ".pf_angles_deg");
+  const Eigen::Vector3d pf_mm = c.Vector3(p + ".pf_translation_mm");
+  spec.q.segment<3>(kKneeFlexion) = knee_deg * kDeg;
+  spec.q.segment<3>(kKneeTx) = knee_mm * kMm;
+  spec.q.segment<3>(kPfFlexion) = pf_deg * kDeg;
+  spec.q.segment<3>(kPfTx) = pf_mm * kMm;
+  return spec;
+}
+
+void SetSlackLengths(Model& m) {
+  Workspace ws(m);
+  ws.q = m.q_reference;
+  ws.u.setZero();
+  ComputeKinematics(m, ws);
+  for (LigamentBundle& lig : m.ligaments) {
+    const double strain = lig.law.slack_length_m;  // held the reference-pose strain
+    const double length = (PointPosition(ws, lig.insertion) - PointPosition(ws, lig.origin)).norm();
+    lig.law.slack_length_m = SlackLengthFromReferenceStrain(length, strain);
+  }
+}
+
+}  // namespace build
+
+}  // namespace genu

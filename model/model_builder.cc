@@ -1,0 +1,108 @@
+#include "model/model_builder.h"
+
+#include "engine/small_matrix.h"
+#include "model/build_steps.h"
+#include "model/implant_pcr.h"
+
+namespace genu {
+namespace build {
+namespace {
+
+void ReadSolver(const Config& c, Model& m) {
+  SolverSettings& s = m.solver;
+  const std::string integrator = c.String("solver.integrator");
+  if (integrator == "rosenbrock2") {
+    s.integrator = IntegratorKind::kRosenbrock2;
+  } else if (integrator == "dormand_prince45") {
+    s.integrator = IntegratorKind::kDormandPrince45;
+  } else {
+    c.Problem("solver.integrator", "valid integrators are rosenbrock2, dormand_prince45");
+  }
+  s.relative_tolerance = c.Number("solver.relative_tolerance", 1e-12, 0.1);
+  s.absolute_tolerance = c.Number("solver.absolute_tolerance", 1e-15, 0.1);
+  s.absolute_tolerance_speed = c.Number("solver.absolute_tolerance_speed", 1e-15, 10.0);
+  s.max_step_s = c.Number("solver.max_step_s", 1e-7, 1.0);
+  s.output_interval_s = c.Number("solver.output_interval_s", 1e-5, 10.0);
+  s.settle = c.Bool("solver.settle");
+  s.settle_force_tolerance_N = c.Number("solver.settle_force_tolerance_n", 1e-6, 1e3);
+  s.settle_moment_tolerance_N_m = c.Number("solver.settle_moment_tolerance_n_m", 1e-6, 1e2);
+  s.max_penetration_m = c.Number("solver.guards.max_penetration_mm", 0.01, 100.0) * kMm;
+  s.max_flexion_error_deg = c.Number("solver.guards.max_flexion_error_deg", 0.1, 180.0);
+  s.max_wall_time_s = c.Number("solver.guards.max_wall_time_s", 0.1, 1e6);
+}
+
+}  // namespace
+
+int ParseBody(const Config& c, const std::string& path) {
+  const std::string name = c.String(path);
+  for (int b = 0; b < kNumBodies; ++b) {
+    if (name == BodyName(b)) return b;
+  }
+  c.Problem(path, "unknown body (valid: foot, tibia, insert, femur, patella, pelvis)");
+  return kTibia;
+}
+
+MuscleGroup ParseMuscleGroup(const Config& c, const std::string& path) {
+  const std::string group = c.String(path);
+  if (group == "quadriceps") return MuscleGroup::kQuadriceps;
+  if (group == "hamstrings") return MuscleGroup::kHamstrings;
+  if (group == "gastrocnemius") return MuscleGroup::kGastrocnemius;
+  c.Problem(path, "valid groups are quadriceps, hamstrings, gastrocnemius");
+  return MuscleGroup::kQuadriceps;
+}
+
+Polynomial ParsePolynomial(const Config& c, const std::string& path) {
+  Polynomial p{c.Numbers(path)};
+  if (p.c.empty()) {
+    c.Problem(path, "needs at least one coefficient");
+    p.c = {0.0};
+  }
+  return p;
+}
+
+Eigen::Matrix3d ToEigen(const Mat3<double>& R) {
+  Eigen::Matrix3d out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out(i, j) = R.m[i][j];
+  }
+  return out;
+}
+
+}  // namespace build
+
+Model BuildModel(const Config& c, SharedParts* shared) {
+  using namespace build;
+  Model m;
+  try {
+    ReadSegments(c, m);
+    const std::string type = c.String("implant.type");
+    ReadSoftTissue(c, ImplantFamily(c, type), m);
+    const ReferencePoseSpec reference_pose = ReadReferencePose(c);
+    ReadActivity(c, m);
+    ReadSolver(c, m);
+    if (type != "pcr" && type != "mesh") {
+      c.Problem("implant.type", "only \"pcr\" and \"mesh\" are implemented");
+    }
+    // Geometry and placement need valid values: stop here with every problem found so far.
+    c.ThrowIfProblems();
+    PcrImplantGeometry geometry;
+    BuildImplant(c, m, geometry, shared);
+    m.q_extension = PlaceComponents(c, geometry, m, 0.0, nullptr);
+    m.q_initial = PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, nullptr);
+    m.q_initial_on_groove =
+        PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, &m.q_extension);
+    m.q_reference = reference_pose.placed ? m.q_extension : reference_pose.q;
+    if (m.driver == ActivityDriver::kFlexion && c.String("activity.trunk") == "balanced") {
+      SetBalancedTrunk(c, m);
+    }
+    SetSlackLengths(m);
+    SetActivityReferences(m);
+  } catch (const ConfigError& e) {
+    if (!c.collecting()) throw;
+    c.Report(e.what());  // the problems thrown above, or one found beyond the value checks
+  }
+  c.ThrowIfProblems();
+  return m;
+}
+
+}  // namespace genu
