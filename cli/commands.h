@@ -16,6 +16,7 @@ void RegisterCalibrate(CLI::App& app);       // cli/calibrate.cc
 void RegisterSummarize(CLI::App& app);       // cli/summarize.cc
 void RegisterImportOsim(CLI::App& app);      // cli/import_osim.cc
 void RegisterInverse(CLI::App& app);         // cli/inverse.cc
+void RegisterView(CLI::App& app);            // cli/view.cc
 
 void RegisterImportGrandChallenge(CLI::App& app);  // cli/import_grand_challenge.cc
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       "  genu report a.h5 b.h5 -o report/         plots of several runs overlaid\n"
       "  genu sweep data/sweeps/pcr_placement.toml -o placement.h5   a design-space sweep\n"
       "  genu inverse genu_run.h5 -o inverse.csv  the sagittal inverse solution of a run\n"
+      "  genu view genu_run.h5                    a browser page of the run, 3D and plots\n"
       "Exit codes: 0 success, 1 the simulation ended abnormally (reason in the file), 2 bad "
       "input.\nDocumentation: README.md and docs/ in the source tree.");
   genu::cli::RegisterSimulate(app);
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   genu::cli::RegisterCalibrate(app);
   genu::cli::RegisterSummarize(app);
   genu::cli::RegisterInverse(app);
+  genu::cli::RegisterView(app);
   genu::cli::RegisterImportOsim(app);
   genu::cli::RegisterImportGrandChallenge(app);
   genu::cli::RegisterInfo(app);

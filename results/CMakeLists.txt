@@ -2,6 +2,7 @@
 add_library(genu_results
   durable.cc
   geometry_export.cc
+  view_export.cc
   h5.cc
   report.cc
   run_file.cc

@@ -20,10 +20,6 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Triangle {
-  Eigen::Vector3f a, b, c;
-};
-
 void WriteStl(const std::filesystem::path& path, const std::vector<Triangle>& tris,
               const std::string& name) {
   std::ofstream out(path, std::ios::binary);
@@ -65,8 +61,8 @@ std::vector<Triangle> GridTriangles(const std::vector<Eigen::Vector3d>& p,
   return tris;
 }
 
-std::vector<Triangle> SurfaceTriangles(const PolynomialSurface& s, const Eigen::Isometry3d& X_NB) {
-  const int n = 80;
+std::vector<Triangle> SurfaceTriangles(const PolynomialSurface& s, int n,
+                                       const Eigen::Isometry3d& X_NB) {
   const double u0 = s.bounds.u_min, u1 = s.bounds.u_max, v0 = s.bounds.v_min, v1 = s.bounds.v_max;
   std::vector<Eigen::Vector3d> p(n * n);
   std::vector<bool> have(n * n);
@@ -131,39 +127,45 @@ size_t NearestSample(const std::vector<double>& t, double time_s) {
 
 }  // namespace
 
-std::vector<ExportedPart> ExportGeometry(const RunRecord& run, double time_s,
-                                         const std::string& folder, double* sample_time_s) {
+Model ModelOfRun(const RunRecord& run) {
   Config config;
   config.MergeToml(run.config_toml, "the result file's configuration", true);
-  const Model model = BuildModel(config);
+  return BuildModel(config);
+}
 
-  // The coordinates at the nearest recorded sample, from the channels that carry them.
-  auto channel = [&](const char* name) -> const std::vector<double>& {
+VectorQ CoordinatesAtSample(const RunRecord& run, const Model& model, size_t i) {
+  auto channel = [&](const char* name) -> double {
     const Channel* c = run.Find(name);
     if (!c || c->values.empty()) throw std::runtime_error(std::string("no channel ") + name);
-    return c->values;
+    if (i >= c->values.size()) {
+      throw std::runtime_error(std::string("channel ") + name + ": no sample " +
+                               std::to_string(i) + " (it has " +
+                               std::to_string(c->values.size()) + ")");
+    }
+    return c->values[i];
   };
-  const size_t i = NearestSample(channel("time_s"), time_s);
-  if (sample_time_s) *sample_time_s = channel("time_s")[i];
   VectorQ q;
-  q[kKneeFlexion] = channel("flexion_deg")[i] * kDeg;
-  q[kKneeAdduction] = -channel("varus_deg")[i] * kDeg;
-  q[kKneeRotation] = channel("internal_rotation_deg")[i] * kDeg;
-  const Eigen::Vector3d p_IF(channel("femur_ap_mm")[i], channel("femur_si_mm")[i],
-                             channel("femur_ml_mm")[i]);
+  q[kKneeFlexion] = channel("flexion_deg") * kDeg;
+  q[kKneeAdduction] = -channel("varus_deg") * kDeg;
+  q[kKneeRotation] = channel("internal_rotation_deg") * kDeg;
+  const Eigen::Vector3d p_IF(channel("femur_ap_mm"), channel("femur_si_mm"),
+                             channel("femur_ml_mm"));
   const Eigen::Vector3d p_TF = model.p_ToIo_T + model.R_TI * (1e-3 * p_IF);
   q.segment<3>(kKneeTx) = p_TF;
-  q[kPfFlexion] = channel("patella_flexion_deg")[i] * kDeg;
-  q[kPfTilt] = channel("patella_tilt_deg")[i] * kDeg;
-  q[kPfSpin] = channel("patella_spin_deg")[i] * kDeg;
-  q[kPfTx] = 1e-3 * channel("patella_ap_mm")[i];
-  q[kPfTy] = 1e-3 * channel("patella_si_mm")[i];
-  q[kPfTz] = 1e-3 * channel("patella_ml_shift_mm")[i];
+  q[kPfFlexion] = channel("patella_flexion_deg") * kDeg;
+  q[kPfTilt] = channel("patella_tilt_deg") * kDeg;
+  q[kPfSpin] = channel("patella_spin_deg") * kDeg;
+  q[kPfTx] = 1e-3 * channel("patella_ap_mm");
+  q[kPfTy] = 1e-3 * channel("patella_si_mm");
+  q[kPfTz] = 1e-3 * channel("patella_ml_shift_mm");
+  return q;
+}
 
+BodyPosesMm PosesAt(const Model& model, const VectorQ& q, double time_s) {
   std::array<Mat3<double>, kNumBodies> R;
   std::array<Vec3<double>, kNumBodies> p;
-  BodyPoses<double>(model, q.data(), channel("time_s")[i], R, p);
-  std::array<Eigen::Isometry3d, kNumBodies> X_NB;
+  BodyPoses<double>(model, q.data(), time_s, R, p);
+  BodyPosesMm X_NB;
   for (int b = 0; b < kNumBodies; ++b) {
     Eigen::Matrix3d Rb;
     for (int r = 0; r < 3; ++r) {
@@ -173,6 +175,37 @@ std::vector<ExportedPart> ExportGeometry(const RunRecord& run, double time_s,
     X_NB[b].linear() = Rb;
     X_NB[b].translation() = 1e3 * Eigen::Vector3d(p[b].x, p[b].y, p[b].z);  // mm
   }
+  return X_NB;
+}
+
+std::vector<ComponentMesh> ComponentMeshes(const Model& model, const BodyPosesMm& X_NB,
+                                           double coarsening) {
+  // At coarsening 1: 80 x 80 surface grids and 1 mm cloud bins (the CAD export).
+  const int grid = std::max(8, static_cast<int>(std::lround(80 / coarsening)));
+  const double bin_m = 1.0e-3 * coarsening;
+  std::vector<ComponentMesh> meshes;
+  for (const ContactPair& pair : model.contacts) {
+    const bool condyle = pair.cloud_body == kFemur;
+    meshes.push_back({std::string(BodyName(pair.cloud_body)) + "_" + pair.name, pair.cloud_body,
+                      CloudTriangles(pair.cloud, condyle, bin_m, X_NB[pair.cloud_body])});
+    meshes.push_back({std::string(BodyName(pair.surface_body)) + "_" + pair.name,
+                      pair.surface_body,
+                      SurfaceTriangles(pair.surface, grid, X_NB[pair.surface_body])});
+  }
+  return meshes;
+}
+
+std::vector<ExportedPart> ExportGeometry(const RunRecord& run, double time_s,
+                                         const std::string& folder, double* sample_time_s) {
+  const Model model = ModelOfRun(run);
+
+  // The coordinates at the nearest recorded sample, from the channels that carry them.
+  const Channel* time = run.Find("time_s");
+  if (!time || time->values.empty()) throw std::runtime_error("no channel time_s");
+  const size_t i = NearestSample(time->values, time_s);
+  if (sample_time_s) *sample_time_s = time->values[i];
+  const BodyPosesMm X_NB = PosesAt(model, CoordinatesAtSample(run, model, i), time->values[i]);
+
   // GridTriangles scales body-frame metres to mm before applying X_NB (mm).
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
@@ -181,19 +214,13 @@ std::vector<ExportedPart> ExportGeometry(const RunRecord& run, double time_s,
   }
   const std::filesystem::path dir(folder);
   std::vector<ExportedPart> parts;
-  auto emit = [&](const std::string& file, const std::vector<Triangle>& tris) {
-    WriteStl(dir / file, tris, file);
-    parts.push_back({file, static_cast<int>(tris.size())});
-  };
-  for (const ContactPair& pair : model.contacts) {
-    const bool condyle = pair.cloud_body == kFemur;
-    emit(std::string(BodyName(pair.cloud_body)) + "_" + pair.name + ".stl",
-         CloudTriangles(pair.cloud, condyle, 1.0e-3, X_NB[pair.cloud_body]));
-    emit(std::string(BodyName(pair.surface_body)) + "_" + pair.name + ".stl",
-         SurfaceTriangles(pair.surface, X_NB[pair.surface_body]));
+  for (const ComponentMesh& mesh : ComponentMeshes(model, X_NB, 1.0)) {
+    const std::string file = mesh.name + ".stl";
+    WriteStl(dir / file, mesh.triangles, file);
+    parts.push_back({file, static_cast<int>(mesh.triangles.size())});
   }
   std::ofstream json(dir / "transforms.json");
-  json << "{\"time_s\": " << channel("time_s")[i] << ", \"units\": \"mm\", \"frame\": \"ground\","
+  json << "{\"time_s\": " << time->values[i] << ", \"units\": \"mm\", \"frame\": \"ground\","
        << " \"bodies\": {";
   for (int b = 0; b < kNumBodies; ++b) {
     json << (b ? ", " : "") << "\"" << BodyName(b) << "\": [";

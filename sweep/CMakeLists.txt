@@ -10,6 +10,7 @@ add_library(genu_sweep
   spec.cc
   spec_reading.cc
   sweep_file.cc
+  sweep_view.cc
 )
 target_link_libraries(genu_sweep PUBLIC genu_results TBB::tbb)
 if(GENU_WITH_MPI)
