@@ -13,7 +13,10 @@ namespace {
 
 std::string JsonStrings(const std::vector<std::string>& v) {
   std::string out = "[";
-  for (size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + JsonString(v[i]);
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ',';
+    out += JsonString(v[i]);
+  }
   return out + "]";
 }
 
