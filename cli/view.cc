@@ -88,6 +88,18 @@ std::string OverlayJson(const std::string& spec) {
          "}";
 }
 
+// data.js: the JSON as a string literal given to JSON.parse, which browsers read several times
+// faster than the same data as an object literal.
+std::string DataScript(const std::string& json) {
+  std::string out = "window.GENU_VIEW = JSON.parse('";
+  out.reserve(json.size() + json.size() / 16 + 64);
+  for (char c : json) {
+    if (c == '\\' || c == '\'') out += '\\';
+    out += c;
+  }
+  return out + "');\n";
+}
+
 std::string Label(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
 std::string g_serving_folder;
@@ -112,7 +124,7 @@ int RunView(ViewOptions o) {
       throw std::runtime_error("--max-samples " + std::to_string(o.export_options.max_samples) +
                                ": must be at least 2");
     }
-    data << "window.GENU_VIEW = {\"format\":\"genu-view-1\",\"genu_version\":"
+    data << "{\"format\":\"genu-view-1\",\"genu_version\":"
          << JsonString(Version());
     if (std::filesystem::exists(o.file) && IsSweepFile(o.file)) {
       if (!o.compare.empty()) {
@@ -140,7 +152,7 @@ int RunView(ViewOptions o) {
     }
     data << ",\"overlays\":[";
     for (size_t k = 0; k < o.overlay.size(); ++k) data << (k ? "," : "") << OverlayJson(o.overlay[k]);
-    data << "]};\n";
+    data << "]}";
   } catch (const std::exception& e) {
     PrintBadInput("view", e);
     return kExitBadInput;
@@ -163,7 +175,7 @@ int RunView(ViewOptions o) {
   size_t bytes = 0;
   try {
     for (const ViewerAsset& a : ViewerAssets()) bytes += write(a.name, a.text);
-    bytes += write("data.js", data.str());
+    bytes += write("data.js", DataScript(data.str()));
   } catch (const std::exception& e) {
     PrintBadInput("view", e);
     return kExitBadInput;

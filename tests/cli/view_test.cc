@@ -75,7 +75,7 @@ TEST(CliView, WritesAStaticPageWithItsDataAsAScript) {
   std::ifstream data(dir + "/data.js");
   std::string head(64, '\0');
   data.read(head.data(), 64);
-  EXPECT_EQ(head.rfind("window.GENU_VIEW = {\"format\":\"genu-view-1\"", 0), 0u) << head;
+  EXPECT_EQ(head.rfind("window.GENU_VIEW = JSON.parse('{\"format\":\"genu-view-1\"", 0), 0u) << head;
   // The page loads its data by a script element, never fetch() (blocked from file://).
   std::stringstream page;
   page << std::ifstream(dir + "/index.html").rdbuf();

@@ -44,7 +44,9 @@ function start() {
     app.append(el("p", { class: "error" }, "data.js is missing or not written by genu view."));
     return;
   }
+  const t0 = performance.now();
   const runs = view.runs.map(prepareRun);
+  api.timings = { data_ms: t0, decode_ms: performance.now() - t0 };
   api.runs = runs;
   document.getElementById("title").textContent = view.sweep
     ? `sweep ${view.sweep.name} (${view.sweep.design}, ${view.sweep.variants.length} variants) — ${view.sweep.label}`
@@ -55,6 +57,8 @@ function start() {
   if (runs.length) buildRuns(app, controls, runs);
   if (view.sweep) buildSweep(app, controls, view.sweep);
   api.ready = true;
+  // Loaded: the first frame of the 3D views has been drawn after everything was built.
+  requestAnimationFrame(() => requestAnimationFrame(() => (api.loadedMs = performance.now())));
 }
 
 // ---- Time: the slider, play/pause and the readout --------------------------------------------
@@ -110,7 +114,9 @@ function buildRuns(app, controls, runs) {
     const canvas = el("div", { class: "canvas" });
     box.append(el("h2", {}, run.label + (run.status === "completed" ? "" : ` — ${run.status}: ${run.reason}`)), canvas);
     views.append(box);
+    const t = performance.now();
     const scene = new KneeScene(canvas, run);
+    api.timings[`scene${r}_ms`] = performance.now() - t;
     api.scenes.push(scene);
     if (r === 0) {
       legend.append(colourBar("ligament force", 0, scene.bundlePeakN, "N"), colourBar("contact pressure", 0, scene.pressurePeakKPa / 1000, "MPa"));
@@ -168,7 +174,9 @@ function buildRuns(app, controls, runs) {
   controls.append(el("div", { class: "plot-controls" }, xSel, unitToggle(controls, rebuild), add));
   timeControls(controls, runs[0].samples, onSample, readout);
   app.append(plots);
+  const t = performance.now();
   rebuild();
+  api.timings.plots_ms = performance.now() - t;
   app.append(outcomeTable(runs));
 }
 

@@ -73,10 +73,7 @@ export class Figure {
       const i = this.cursor[k];
       if (i < 0 || !Number.isFinite(s.x[i]) || !Number.isFinite(s.y[i])) return;
       const px = u.valToPos(s.x[i], "x", true), py = u.valToPos(s.y[i], "y", true);
-      if (lineX === null) {
-        lineX = px;
-        this.cursorX = s.x[i];
-      }
+      if (lineX === null) lineX = px;
       ctx.fillStyle = s.color;
       ctx.beginPath();
       ctx.arc(px, py, 4 * devicePixelRatio, 0, 2 * Math.PI);
@@ -96,6 +93,8 @@ export class Figure {
   // indexOf(series) => the sample index that series is at now (or -1).
   setCursor(indexOf) {
     this.cursor = this.series.map(indexOf);
+    const k = this.series.findIndex((s, k) => this.cursor[k] >= 0 && Number.isFinite(s.x[this.cursor[k]]));
+    this.cursorX = k >= 0 ? this.series[k].x[this.cursor[k]] : NaN;
     this.plot.redraw(false);
   }
 

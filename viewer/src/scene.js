@@ -180,13 +180,21 @@ export class KneeScene {
     this.render();
   }
 
+  // Renders at the next frame, once however often it is asked for.
   render() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame(() => this.draw());
+  }
+
+  draw() {
+    this.pending = false;
     this.renderer.render(this.scene, this.camera);
   }
 
   // For tests: the drawn image's grey-level variance and a small fingerprint of it.
   pixels() {
-    this.render();
+    this.draw();
     const gl = this.renderer.getContext();
     const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
     const px = new Uint8Array(w * h * 4);
