@@ -58,7 +58,8 @@ RunRecord ReadViewableRun(const std::string& path, const std::string& name, bool
 std::string OverlayJson(const std::string& spec) {
   const size_t colon = spec.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) {
-    throw std::runtime_error("--overlay " + spec + ": must be FILE.csv:COLUMN or FILE.csv:COLUMN=CHANNEL");
+    throw std::runtime_error("--overlay " + spec +
+                             ": must be FILE.csv:COLUMN or FILE.csv:COLUMN=CHANNEL");
   }
   const std::string path = spec.substr(0, colon);
   std::string column = spec.substr(colon + 1), channel;
@@ -67,7 +68,8 @@ std::string OverlayJson(const std::string& spec) {
     column = column.substr(0, eq);
   }
   if (channel.empty()) channel = column;
-  if (!std::filesystem::exists(path)) throw std::runtime_error("--overlay " + path + ": no such file");
+  if (!std::filesystem::exists(path))
+    throw std::runtime_error("--overlay " + path + ": no such file");
   const TrialTable table = ReadTrialTable(path, BlankCells::kMissing);
   std::string x_name;
   for (const char* x : {"flexion_deg", "activity_pct", "time_s"}) {
@@ -100,7 +102,9 @@ std::string DataScript(const std::string& json) {
   return out + "');\n";
 }
 
-std::string Label(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+std::string Label(const std::string& path) {
+  return std::filesystem::path(path).filename().string();
+}
 
 std::string g_serving_folder;
 void PrintUrl(int port) {
@@ -124,8 +128,7 @@ int RunView(ViewOptions o) {
       throw std::runtime_error("--max-samples " + std::to_string(o.export_options.max_samples) +
                                ": must be at least 2");
     }
-    data << "{\"format\":\"genu-view-1\",\"genu_version\":"
-         << JsonString(Version());
+    data << "{\"format\":\"genu-view-1\",\"genu_version\":" << JsonString(Version());
     if (std::filesystem::exists(o.file) && IsSweepFile(o.file)) {
       if (!o.compare.empty()) {
         throw std::runtime_error("--compare " + o.compare[0] + ": " + o.file +
@@ -151,7 +154,8 @@ int RunView(ViewOptions o) {
       data << "],\"sweep\":null";
     }
     data << ",\"overlays\":[";
-    for (size_t k = 0; k < o.overlay.size(); ++k) data << (k ? "," : "") << OverlayJson(o.overlay[k]);
+    for (size_t k = 0; k < o.overlay.size(); ++k)
+      data << (k ? "," : "") << OverlayJson(o.overlay[k]);
     data << "]}";
   } catch (const std::exception& e) {
     PrintBadInput("view", e);

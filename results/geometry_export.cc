@@ -138,9 +138,8 @@ VectorQ CoordinatesAtSample(const RunRecord& run, const Model& model, size_t i) 
     const Channel* c = run.Find(name);
     if (!c || c->values.empty()) throw std::runtime_error(std::string("no channel ") + name);
     if (i >= c->values.size()) {
-      throw std::runtime_error(std::string("channel ") + name + ": no sample " +
-                               std::to_string(i) + " (it has " +
-                               std::to_string(c->values.size()) + ")");
+      throw std::runtime_error(std::string("channel ") + name + ": no sample " + std::to_string(i) +
+                               " (it has " + std::to_string(c->values.size()) + ")");
     }
     return c->values[i];
   };
@@ -188,8 +187,7 @@ std::vector<ComponentMesh> ComponentMeshes(const Model& model, const BodyPosesMm
     const bool condyle = pair.cloud_body == kFemur;
     meshes.push_back({std::string(BodyName(pair.cloud_body)) + "_" + pair.name, pair.cloud_body,
                       CloudTriangles(pair.cloud, condyle, bin_m, X_NB[pair.cloud_body])});
-    meshes.push_back({std::string(BodyName(pair.surface_body)) + "_" + pair.name,
-                      pair.surface_body,
+    meshes.push_back({std::string(BodyName(pair.surface_body)) + "_" + pair.name, pair.surface_body,
                       SurfaceTriangles(pair.surface, grid, X_NB[pair.surface_body])});
   }
   return meshes;

@@ -111,14 +111,13 @@ std::string JsonNumbers(const std::vector<double>& v, int digits) {
 }
 
 std::string Base64(const void* data, size_t bytes) {
-  static const char* kAlphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   const auto* p = static_cast<const unsigned char*>(data);
   std::string out;
   out.reserve((bytes + 2) / 3 * 4);
   for (size_t i = 0; i < bytes; i += 3) {
-    const unsigned n = (p[i] << 16) | ((i + 1 < bytes ? p[i + 1] : 0) << 8) |
-                       (i + 2 < bytes ? p[i + 2] : 0);
+    const unsigned n =
+        (p[i] << 16) | ((i + 1 < bytes ? p[i + 1] : 0) << 8) | (i + 2 < bytes ? p[i + 2] : 0);
     out += kAlphabet[(n >> 18) & 63];
     out += kAlphabet[(n >> 12) & 63];
     out += i + 1 < bytes ? kAlphabet[(n >> 6) & 63] : '=';
@@ -132,7 +131,8 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
   const Model model = ModelOfRun(run);
   const Channel* time = run.Find("time_s");
   if (!time || time->values.empty()) {
-    throw std::runtime_error("run " + run.name + ": no samples (channel time_s is missing or empty)");
+    throw std::runtime_error("run " + run.name +
+                             ": no samples (channel time_s is missing or empty)");
   }
   const int n_all = static_cast<int>(time->values.size());
   const int stride = std::max(1, (n_all + options.max_samples - 1) / options.max_samples);
@@ -146,9 +146,9 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
   // Per sample: the state from the stored coordinates, its kinematics and contact, and what
   // is drawn of it.
   Workspace ws(model);
-  std::vector<std::vector<float>> pose(kNumBodies);                      // R row-major, p mm
-  std::vector<float> bundle_ends;                                        // [i][bundle][2][3]
-  std::vector<float> fibre_lines, fibre_tangents;                        // [i][fibre][k][3]
+  std::vector<std::vector<float>> pose(kNumBodies);  // R row-major, p mm
+  std::vector<float> bundle_ends;                    // [i][bundle][2][3]
+  std::vector<float> fibre_lines, fibre_tangents;    // [i][fibre][k][3]
   std::vector<std::vector<std::uint32_t>> patch_offset(model.contacts.size(), {0});
   std::vector<std::vector<std::uint32_t>> patch_index(model.contacts.size());
   std::vector<std::vector<std::uint16_t>> patch_kPa(model.contacts.size());
@@ -198,8 +198,8 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
 
   out << "{\"label\":" << JsonString(label) << ",\"run\":" << JsonString(run.name)
       << ",\"status\":" << JsonString(run.status) << ",\"reason\":" << JsonString(run.reason)
-      << ",\"body_weight_N\":" << JsonNumber(model.body_weight_N)
-      << ",\"samples\":" << n << ",\"sample_stride\":" << stride;
+      << ",\"body_weight_N\":" << JsonNumber(model.body_weight_N) << ",\"samples\":" << n
+      << ",\"sample_stride\":" << stride;
 
   // Channels at the written samples.
   out << ",\"channels\":{";
@@ -208,8 +208,8 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
     std::vector<double> v;
     for (int i : samples) v.push_back(i < int(ch.values.size()) ? ch.values[i] : NAN);
     out << (c ? "," : "") << JsonString(ch.name) << ":{\"units\":" << JsonString(ch.units)
-        << ",\"description\":" << JsonString(ch.description)
-        << ",\"values\":" << JsonNumbers(v) << "}";
+        << ",\"description\":" << JsonString(ch.description) << ",\"values\":" << JsonNumbers(v)
+        << "}";
   }
   out << "},\"outcomes\":[";
   for (size_t o = 0; o < run.outcomes.size(); ++o) {
@@ -229,12 +229,13 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
   for (size_t m = 0; m < meshes.size(); ++m) {
     std::vector<float> xyz;
     for (const Triangle& t : meshes[m].triangles) {
-      for (const Eigen::Vector3f* v : {&t.a, &t.b, &t.c}) xyz.insert(xyz.end(), v->data(), v->data() + 3);
+      for (const Eigen::Vector3f* v : {&t.a, &t.b, &t.c})
+        xyz.insert(xyz.end(), v->data(), v->data() + 3);
     }
     summary.triangles += static_cast<int>(meshes[m].triangles.size());
     out << (m ? "," : "") << "{\"name\":" << JsonString(meshes[m].name)
-        << ",\"body\":" << JsonString(BodyName(meshes[m].body))
-        << ",\"triangles_f32\":\"" << Base64Of(xyz) << "\"}";
+        << ",\"body\":" << JsonString(BodyName(meshes[m].body)) << ",\"triangles_f32\":\""
+        << Base64Of(xyz) << "\"}";
   }
   out << "],\"poses_f32\":{";
   for (int b = 0; b < kNumBodies; ++b) {
@@ -254,7 +255,7 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
   for (size_t f = 0; f < model.muscles.size(); ++f) {
     const MuscleGroup g = model.muscles[f].group;
     out << (f ? "," : "")
-        << (g == MuscleGroup::kQuadriceps    ? "\"quadriceps\""
+        << (g == MuscleGroup::kQuadriceps   ? "\"quadriceps\""
             : g == MuscleGroup::kHamstrings ? "\"hamstrings\""
                                             : "\"gastrocnemius\"");
   }
@@ -273,10 +274,10 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
     summary.patch_points += static_cast<int>(patch_index[c].size());
     out << (c ? "," : "") << "{\"name\":" << JsonString(pair.name)
         << ",\"body\":" << JsonString(BodyName(pair.cloud_body))
-        << ",\"max_kPa\":" << JsonNumber(patch_max_kPa[c], 4)
-        << ",\"cloud_f32\":\"" << Base64Of(cloud) << "\",\"offsets_u32\":\""
-        << Base64Of(patch_offset[c]) << "\",\"index_u32\":\"" << Base64Of(patch_index[c])
-        << "\",\"kPa_u16\":\"" << Base64Of(patch_kPa[c]) << "\"}";
+        << ",\"max_kPa\":" << JsonNumber(patch_max_kPa[c], 4) << ",\"cloud_f32\":\""
+        << Base64Of(cloud) << "\",\"offsets_u32\":\"" << Base64Of(patch_offset[c])
+        << "\",\"index_u32\":\"" << Base64Of(patch_index[c]) << "\",\"kPa_u16\":\""
+        << Base64Of(patch_kPa[c]) << "\"}";
   }
   out << "]}";
   return summary;

@@ -23,10 +23,10 @@ std::string JsonStrings(const std::vector<std::string>& v) {
 }  // namespace
 
 bool IsSweepViewChannel(const std::string& c) {
-  static const char* kDefault[] = {"flexion_deg",        "activity_pct",      "lateral_ap_mm",
-                                   "medial_ap_mm",       "axial_rotation_deg", "tf_lateral_force_N",
-                                   "tf_medial_force_N",  "tf_total_force_N",  "quadriceps_force_N",
-                                   "patellofemoral_force_N"};
+  static const char* kDefault[] = {
+      "flexion_deg",        "activity_pct",          "lateral_ap_mm",     "medial_ap_mm",
+      "axial_rotation_deg", "tf_lateral_force_N",    "tf_medial_force_N", "tf_total_force_N",
+      "quadriceps_force_N", "patellofemoral_force_N"};
   for (const char* d : kDefault) {
     if (c == d) return true;
   }
@@ -82,8 +82,8 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
     const std::string& name = h.layout.channel_names[c];
     if (!IsSweepViewChannel(name)) continue;
     const std::vector<std::vector<double>> values = ReadSweepChannel(path, name);
-    out << (first ? "" : ",") << JsonString(name) << ":{\"units\":"
-        << JsonString(h.layout.channel_units[c]) << ",\"values\":[";
+    out << (first ? "" : ",") << JsonString(name)
+        << ":{\"units\":" << JsonString(h.layout.channel_units[c]) << ",\"values\":[";
     for (size_t i = 0; i < values.size(); ++i) out << (i ? "," : "") << JsonNumbers(values[i]);
     out << "]}";
     first = false;

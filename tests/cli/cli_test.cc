@@ -75,7 +75,7 @@ TEST(Cli, EverySubcommandHasHelp) {
   EXPECT_NE(root.output.find("Exit codes"), std::string::npos) << root.output;
   for (const char* sub :
        {"simulate", "config", "check", "outcomes", "report", "export-geometry", "import-osim",
-        "import-grand-challenge", "sweep", "merge", "summarize", "inverse", "info"}) {
+        "import-grand-challenge", "sweep", "merge", "summarize", "inverse", "view", "info"}) {
     EXPECT_NE(root.output.find(sub), std::string::npos) << sub;
     const CommandResult r = Genu(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;

@@ -96,7 +96,7 @@ const browser = await puppeteer.launch({
 });
 
 // Opens a page folder from the file system; returns the page, its console errors and the time
-// to ready (ms from navigation start).
+// from navigation start to the first frame drawn after the page was built (ms).
 async function open(folder, width = 1400, height = 1000) {
   const page = await browser.newPage();
   await page.setViewport({ width, height });
@@ -105,8 +105,8 @@ async function open(folder, width = 1400, height = 1000) {
   page.on("pageerror", (e) => errors.push(String(e)));
   page.on("requestfailed", (r) => errors.push(`failed to load ${r.url()}`));
   await page.goto("file://" + path.join(folder, "index.html"), { waitUntil: "load" });
-  await page.waitForFunction("window.genuViewer && window.genuViewer.ready", { timeout: 20000 });
-  const ms = await page.evaluate(() => performance.now());
+  await page.waitForFunction("window.genuViewer && window.genuViewer.loadedMs", { timeout: 30000 });
+  const ms = await page.evaluate(() => window.genuViewer.loadedMs);
   return { page, errors, ms };
 }
 

@@ -44,9 +44,9 @@ const std::string& ShortRun() {
   static const std::string path = [] {
     std::filesystem::create_directories(kDir);
     const std::string p = kDir + "/short.h5";
-    const CommandResult r = Genu(
-        "simulate -q -o " + p +
-        " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 --set activity.blend_s=0.2");
+    const CommandResult r = Genu("simulate -q -o " + p +
+                                 " --set activity.end_flexion_deg=10 --set activity.duration_s=0.6 "
+                                 "--set activity.blend_s=0.2");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     return p;
   }();
@@ -75,7 +75,8 @@ TEST(CliView, WritesAStaticPageWithItsDataAsAScript) {
   std::ifstream data(dir + "/data.js");
   std::string head(64, '\0');
   data.read(head.data(), 64);
-  EXPECT_EQ(head.rfind("window.GENU_VIEW = JSON.parse('{\"format\":\"genu-view-1\"", 0), 0u) << head;
+  EXPECT_EQ(head.rfind("window.GENU_VIEW = JSON.parse('{\"format\":\"genu-view-1\"", 0), 0u)
+      << head;
   // The page loads its data by a script element, never fetch() (blocked from file://).
   std::stringstream page;
   page << std::ifstream(dir + "/index.html").rdbuf();
@@ -90,7 +91,8 @@ TEST(CliView, WritesAStaticPageWithItsDataAsAScript) {
 }
 
 TEST(CliViewBadInput, MissingFileIsNamed) {
-  ExpectBadInput("view /tmp/genu_view_test_no_such.h5", {"/tmp/genu_view_test_no_such.h5", "no such file"});
+  ExpectBadInput("view /tmp/genu_view_test_no_such.h5",
+                 {"/tmp/genu_view_test_no_such.h5", "no such file"});
 }
 
 TEST(CliViewBadInput, AFileThatIsNotGenusIsNamed) {
