@@ -124,7 +124,7 @@ TEST(CliViewBadInput, AnOverlayColumnThatIsNotThereListsTheColumns) {
   ExpectBadInput("view " + ShortRun() + " --overlay " + csv + " -o " + kDir + "/ov",
                  {"--overlay", "FILE.csv:COLUMN"});
   const std::string no_x = kDir + "/no_x.csv";
-  { std::ofstream(no_x) << "angle,force\n0,100\n"; }
+  { std::ofstream(no_x) << "angle,force\n0,100\n1,200\n"; }
   ExpectBadInput("view " + ShortRun() + " --overlay " + no_x + ":force -o " + kDir + "/ov",
                  {no_x, "flexion_deg, activity_pct or time_s"});
   const CommandResult good =

@@ -58,7 +58,10 @@ function start() {
   if (view.sweep) buildSweep(app, controls, view.sweep);
   api.ready = true;
   // Loaded: the first frame of the 3D views has been drawn after everything was built.
-  requestAnimationFrame(() => requestAnimationFrame(() => (api.loadedMs = performance.now())));
+  requestAnimationFrame(() => requestAnimationFrame(() => {
+    api.timings.scenes = api.scenes.map((s) => ({ ...s.timings, first_draw_ms: s.firstDrawMs }));
+    api.loadedMs = performance.now();
+  }));
 }
 
 // ---- Time: the slider, play/pause and the readout --------------------------------------------

@@ -6,11 +6,25 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { mergeVertices } from "three/examples/jsm/utils/BufferGeometryUtils.js";
 import { channel } from "./data.js";
 
+// Phong shading: cheap to compile and draw, also on a software WebGL (headless tests).
 const MATERIAL = {
-  femur: { color: 0xb8bcc4, metalness: 0.6, roughness: 0.35 },
-  insert: { color: 0xeae6da, metalness: 0.0, roughness: 0.7 },
-  patella: { color: 0xe2ddd0, metalness: 0.0, roughness: 0.7 },
+  femur: { color: 0xb8bcc4, specular: 0x666666, shininess: 60 },
+  insert: { color: 0xeae6da, specular: 0x111111, shininess: 10 },
+  patella: { color: 0xe2ddd0, specular: 0x111111, shininess: 10 },
 };
+// Multisampling costs a software WebGL (SwiftShader, as in headless browsers) more than the
+// rest of a frame: off there.
+const SOFTWARE_GL = (() => {
+  try {
+    const gl = document.createElement("canvas").getContext("webgl2");
+    const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+    const name = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : "";
+    gl?.getExtension("WEBGL_lose_context")?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+})();
 const FIBRE_COLOUR = { quadriceps: 0xd9534f, hamstrings: 0x5b8def, gastrocnemius: 0x9b59b6 };
 
 // Blue (low) to red (high) through green and yellow.
@@ -23,17 +37,20 @@ export class KneeScene {
   constructor(container, run) {
     this.run = run;
     this.sample = 0;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    let t = performance.now();
+    this.renderer = new THREE.WebGLRenderer({ antialias: !SOFTWARE_GL, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
     this.renderer.setClearColor(0xffffff);
     container.appendChild(this.renderer.domElement);
     this.container = container;
     this.scene = new THREE.Scene();
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.6));
-    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 1.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.5);
     sun.position.set(300, 500, 400);
     this.scene.add(sun);
     this.camera = new THREE.PerspectiveCamera(35, 1, 1, 5000);
+    this.timings = { renderer_ms: performance.now() - t };
+    t = performance.now();
 
     // One group per body, placed by its pose each sample; meshes in the body frame.
     this.bodies = {};
@@ -52,11 +69,13 @@ export class KneeScene {
       const look = MATERIAL[m.body] || MATERIAL.insert;
       const mesh = new THREE.Mesh(
         geometry,
-        new THREE.MeshStandardMaterial({ ...look, side: THREE.DoubleSide }),
+        new THREE.MeshPhongMaterial({ ...look, side: THREE.DoubleSide }),
       );
       mesh.name = m.name;
       this.bodies[m.body].add(mesh);
     }
+
+    this.timings.meshes_ms = performance.now() - t;
 
     // Ligament bundles: one segment each, coloured by force over the run's peak.
     const nb = run.ligaments.names.length;
@@ -85,7 +104,10 @@ export class KneeScene {
     this.scene.add(new THREE.Points(this.tangentGeometry, new THREE.PointsMaterial({ color: 0x222222, size: 4 })));
 
     // Contact patches: the points in contact, in the cloud body's frame, coloured by pressure.
-    this.pressurePeakKPa = Math.max(1, ...run.patches.map((p) => p.max_kPa));
+    // The colour scale's top: the 99th percentile of every pressure of the run (a few points
+    // at the edges of a patch reach far higher).
+    const all = Uint16Array.from(run.patches.flatMap((p) => Array.from(p.kPa))).sort();
+    this.pressurePeakKPa = Math.max(1, all.length ? all[Math.floor(0.99 * (all.length - 1))] : 1);
     this.patches = run.patches.map((p) => {
       let most = 0;
       for (let i = 0; i + 1 < p.offsets.length; i++) most = Math.max(most, p.offsets[i + 1] - p.offsets[i]);
@@ -120,7 +142,7 @@ export class KneeScene {
   setView(name) {
     const target = new THREE.Vector3().setFromMatrixPosition(this.bodies.insert.matrix);
     target.y += 15;
-    const d = 420;
+    const d = 280;
     const offset = { sagittal: [0, 0, d], frontal: [d, 0, 0], axial: [0.01, d, 0] }[name];
     this.camera.position.copy(target).add(new THREE.Vector3(...offset));
     this.camera.up.set(0, 1, 0);
@@ -188,8 +210,11 @@ export class KneeScene {
   }
 
   draw() {
+    const t = performance.now();
     this.pending = false;
     this.renderer.render(this.scene, this.camera);
+    this.lastDrawMs = performance.now() - t;
+    this.firstDrawMs ??= this.lastDrawMs;
   }
 
   // For tests: the drawn image's grey-level variance and a small fingerprint of it.
