@@ -106,7 +106,7 @@ TEST(CliViewBadInput, ARunThatDidNotCompleteIsNamedWithItsStatus) {
   if (!AssetsBuilt()) GTEST_SKIP() << "viewer assets not built";
   const std::string failed = kDir + "/failed.h5";
   const CommandResult s =
-      Genu("simulate -q -o " + failed + " --set solver.guards.max_wall_time_s=0.05");
+      Genu("simulate -q -o " + failed + " --set solver.guards.max_wall_time_s=0.1");
   ASSERT_EQ(s.exit_code, 1) << s.output;
   ExpectBadInput("view " + failed + " -o " + kDir + "/failed_view",
                  {failed, "did not complete", "wall_time", "--allow-failed"});
