@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "engine/config.h"
-#include "engine/model_builder.h"
+#include "model/config.h"
+#include "model/model_builder.h"
 #include "results/view_export.h"
 #include "sweep/analysis.h"
 #include "sweep/sweep_file.h"
