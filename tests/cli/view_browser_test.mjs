@@ -2,8 +2,9 @@
 // a default deep knee bend, the same compared with a second run and a measured overlay, and a
 // small sweep. Checks: no console errors; the WebGL canvas draws something (grey-level
 // variance); moving the slider changes the femur's drawn pose; the figures carry the expected
-// series and their cursors follow the slider; the sweep's table lists every variant; the page
-// loads in under 2 s and its files total under 10 MB; --serve answers on 127.0.0.1.
+// series and their cursors follow the slider; the sweep's table lists every variant; the page's
+// files total under 10 MB; --serve answers on 127.0.0.1. Its load time (to the first frame) is
+// reported, in load_time.json of the work folder, not judged.
 //   node view_browser_test.mjs --genu build/genu --work DIR [--screenshots docs/viewer]
 // Exit 0 passed, 1 failed, 77 skipped (no Chromium, no npm packages, no viewer assets).
 import { spawnSync, spawn } from "node:child_process";
@@ -119,14 +120,11 @@ try {
   console.log(`page load: ${ms.toFixed(0)} ms; files ${(bytes / 1e6).toFixed(2)} MB`);
   const timings = await page.evaluate(() => JSON.stringify(window.genuViewer.timings));
   console.log(`page timings: ${timings}`);
-  // The load time is the machine's as much as the page's: on a machine busier than its cores
-  // (a parallel build) it is reported, not judged.
-  const load = os.loadavg()[0], cores = os.cpus().length;
-  if (load > cores) {
-    console.log(`note: load average ${load.toFixed(1)} on ${cores} cores: the 2 s load check is not judged (${ms.toFixed(0)} ms)`);
-  } else {
-    check(ms < 2000, `the DKB page is loaded (first frame drawn) in under 2 s (${ms.toFixed(0)} ms)`);
-  }
+  // The load time is a figure, not a check (timings are the machine's as much as the page's):
+  // printed and written to load_time.json beside the pages; docs/viewer.md quotes it.
+  fs.writeFileSync(path.join(work, "load_time.json"), JSON.stringify({
+    first_frame_ms: ms, files_bytes: bytes, load_average: os.loadavg()[0], cores: os.cpus().length,
+    timings: JSON.parse(timings) }, null, 1));
   check(bytes < 10e6, `the DKB page's files total under 10 MB (${(bytes / 1e6).toFixed(2)} MB)`);
   const info = await page.evaluate(() => {
     const g = window.genuViewer;

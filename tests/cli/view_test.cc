@@ -2,6 +2,7 @@
 // file that is not genu's, a run that did not complete, a malformed overlay), each exit 2 with
 // the file and the problem named. The page in a browser: tests/cli/view_browser_test.mjs.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -37,7 +38,8 @@ void ExpectBadInput(const std::string& args, const std::vector<std::string>& men
   }
 }
 
-const std::string kDir = "/tmp/genu_view_test";
+// Per process: ctest runs each case as its own process, and they may run at once.
+const std::string kDir = "/tmp/genu_view_test_" + std::to_string(getpid());
 
 // A short bend (0 -> 10 deg in 0.6 s), written once.
 const std::string& ShortRun() {
