@@ -33,6 +33,7 @@ file(GLOB_RECURSE GENU_DATA_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/*
 list(FILTER GENU_DATA_FILES EXCLUDE REGEX "/data/validation/")
 
 add_subdirectory(engine)
+add_subdirectory(infra)
 add_subdirectory(model)
 add_subdirectory(import)
 add_subdirectory(results)

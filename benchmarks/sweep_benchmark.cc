@@ -10,8 +10,8 @@
 #include <string>
 
 #include "engine/workspace.h"
+#include "infra/journal.h"
 #include "model/model_builder.h"
-#include "sweep/journal.h"
 #include "sweep/runner.h"
 #include "sweep/sweep_file.h"
 

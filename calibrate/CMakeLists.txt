@@ -6,4 +6,4 @@ add_library(genu_calibrate
   solvers.cc
   spec.cc
 )
-target_link_libraries(genu_calibrate PUBLIC genu_sweep Ceres::ceres NLopt::nlopt)
+target_link_libraries(genu_calibrate PUBLIC genu_results genu_infra Ceres::ceres NLopt::nlopt)

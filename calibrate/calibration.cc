@@ -16,9 +16,9 @@
 
 #include "calibrate/evaluation_journal.h"
 #include "calibrate/solvers.h"
-#include "results/h5.h"
-#include "sweep/parallel.h"
-#include "sweep/record.h"
+#include "infra/h5.h"
+#include "infra/parallel.h"
+#include "results/run_file.h"
 
 namespace genu {
 namespace {

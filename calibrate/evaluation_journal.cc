@@ -1,16 +1,14 @@
 #include "calibrate/evaluation_journal.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
 
-#include "model/version.h"
+#include "infra/journal.h"
+#include "infra/record_codec.h"
+#include "infra/version.h"
 #include "results/run_file.h"
-#include "sweep/journal.h"
-#include "sweep/record.h"
 
 namespace genu {
 namespace {
@@ -22,39 +20,46 @@ std::string KeyOf(const std::vector<double>& x) {
   return key;
 }
 
-// An evaluation as a journal record: outcomes = x (scaled), channels = the number of targets,
-// each target's number of points, then the points target by target.
-VariantRecord ToRecord(std::uint64_t index, const std::vector<double>& x, const TargetSeries& s) {
-  VariantRecord r;
-  r.index = index;
-  r.status_code = s.status_code;
-  r.status = "evaluation";
-  r.reason = s.reason;
-  r.outcomes = x;
-  r.channels.push_back(static_cast<double>(s.simulated.size()));
-  for (const std::vector<double>& t : s.simulated)
-    r.channels.push_back(static_cast<double>(t.size()));
-  for (const std::vector<double>& t : s.simulated)
-    r.channels.insert(r.channels.end(), t.begin(), t.end());
-  return r;
+constexpr std::uint32_t kEvaluationMagic = 0x31454347;  // "GCE1"
+
+// An evaluation as a journal record: its index, status code and reason, the scaled parameter
+// vector, then the simulated series target by target.
+std::string SealEvaluation(std::uint64_t index, const std::vector<double>& x,
+                           const TargetSeries& s) {
+  RecordWriter w;
+  w.Put<std::uint32_t>(kEvaluationMagic);
+  w.Put<std::uint64_t>(index);
+  w.Put<std::int32_t>(s.status_code);
+  w.Put(s.reason);
+  w.Put(x);
+  w.Put<std::uint64_t>(s.simulated.size());
+  for (const std::vector<double>& t : s.simulated) w.Put(t);
+  return w.Sealed();
 }
 
-std::optional<TargetSeries> FromRecord(const VariantRecord& r) {
-  const std::vector<double>& c = r.channels;
-  if (c.empty()) return std::nullopt;
-  const size_t targets = static_cast<size_t>(c[0]);
-  if (c.size() < 1 + targets) return std::nullopt;
-  TargetSeries s;
-  s.status_code = r.status_code;
-  s.reason = r.reason;
-  size_t at = 1 + targets;
-  for (size_t t = 0; t < targets; ++t) {
-    const size_t n = static_cast<size_t>(c[1 + t]);
-    if (at + n > c.size()) return std::nullopt;
-    s.simulated.emplace_back(c.begin() + at, c.begin() + at + n);
-    at += n;
+struct JournaledEvaluation {
+  std::uint64_t index = 0;
+  std::vector<double> x;
+  TargetSeries series;
+};
+
+std::optional<JournaledEvaluation> UnsealEvaluation(std::string_view bytes) {
+  std::optional<RecordReader> in = RecordReader::Unseal(bytes);
+  JournaledEvaluation e;
+  std::uint32_t magic;
+  std::int32_t code;
+  std::uint64_t targets;
+  if (!in || !in->Get(magic) || magic != kEvaluationMagic || !in->Get(e.index) || !in->Get(code) ||
+      !in->Get(e.series.reason) || !in->Get(e.x) || !in->Get(targets) || targets > bytes.size()) {
+    return std::nullopt;
   }
-  return s;
+  e.series.status_code = code;
+  e.series.simulated.resize(targets);
+  for (std::vector<double>& t : e.series.simulated) {
+    if (!in->Get(t)) return std::nullopt;
+  }
+  if (!in->done()) return std::nullopt;
+  return e;
 }
 
 }  // namespace
@@ -80,55 +85,26 @@ std::string CalibIdentity(const CalibSpec& spec, const Config& base) {
 EvaluationJournal::EvaluationJournal(const std::string& path, const std::string& identity,
                                      bool restart)
     : path_(path) {
-  namespace fs = std::filesystem;
-  if (restart) fs::remove(path_);
-  // The first intact record names the calibration; the others are evaluations.
-  std::string found;
-  bool first = true, foreign = false;
-  Journal::Replay(path_, [&](VariantRecord&& r) {
-    if (first) {
-      first = false;
-      if (r.status != kCalibJournalSchema) {
-        foreign = true;
-        return;
-      }
-      found = r.config_hash;
-      return;
-    }
-    if (foreign || found != identity) return;
-    if (std::optional<TargetSeries> s = FromRecord(r)) {
-      cache_[KeyOf(r.outcomes)] = std::move(*s);
-      next_index_ = std::max(next_index_, r.index + 1);
-    }
-  });
-  if (foreign) {
-    throw ConfigError(path_ +
-                      ": exists and is not a genu calibration journal (remove it, or "
-                      "choose another -o)");
-  }
-  if (!first && found != identity) {
-    throw ConfigError(path_ + ": holds the evaluations of another calibration (identity " + found +
-                      "; this one " + identity +
-                      ": the specification, its targets, the base configuration or the genu "
-                      "build changed); rerun with --restart to discard it, or choose another -o");
-  }
+  if (restart) std::filesystem::remove(path_);
+  // The name record names the calibration; the others are evaluations. A journal of another
+  // kind or calibration is refused before anything changes it.
+  const JournalName name{kCalibJournalSchema, identity};
+  const JournalRefusal refusal{
+      "calibration",
+      "the specification, its targets, the base configuration or the genu build changed; rerun "
+      "with --restart to discard it, or choose another -o"};
+  Journal::ReplayNamed(
+      path_, name,
+      [&](std::string_view bytes) {
+        std::optional<JournaledEvaluation> e = UnsealEvaluation(bytes);
+        if (!e) return false;
+        next_index_ = std::max(next_index_, e->index + 1);
+        cache_[KeyOf(e->x)] = std::move(e->series);
+        return true;
+      },
+      refusal);
   replayable_ = cache_.size();
-  journal_ = std::make_unique<Journal>(path_);
-  if (first) {
-    // A new journal (or one cut off before its first record was complete).
-    VariantRecord header;
-    header.index = 0;
-    header.status = kCalibJournalSchema;
-    header.config_hash = identity;
-    journal_->Append(SerializeRecord(header));
-    // The new file's folder entry too, so that a power loss does not lose the whole journal.
-    const fs::path dir = fs::path(path_).parent_path();
-    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd >= 0) {
-      ::fsync(fd);
-      ::close(fd);
-    }
-  }
+  journal_ = std::make_unique<Journal>(path_, name, refusal);
 }
 
 EvaluationJournal::~EvaluationJournal() = default;
@@ -142,7 +118,7 @@ std::optional<TargetSeries> EvaluationJournal::Find(const std::vector<double>& x
 
 void EvaluationJournal::Record(const std::vector<double>& x, const TargetSeries& series) {
   std::lock_guard<std::mutex> lock(mutex_);
-  journal_->Append(SerializeRecord(ToRecord(next_index_++, x, series)));
+  journal_->Append(SealEvaluation(next_index_++, x, series));
   cache_[KeyOf(x)] = series;
 }
 

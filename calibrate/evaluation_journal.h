@@ -1,10 +1,11 @@
 // The calibration's write-ahead journal: every finished objective evaluation (the scaled
 // parameter vector, the run's status and reason, the simulated target series) is appended
-// and synced to disk as it completes, in the record format of the sweep's journal
-// (sweep/journal.h, which also cuts off a torn last record). A rerun of the same calibration
+// and synced to disk as it completes, as a record of its own (magic "GCE1", sealed by
+// infra/record_codec.h) in a named journal (infra/journal.h, which also cuts off a torn last
+// record). A rerun of the same calibration
 // replays the journal as a cache keyed by the exact bits of the parameter vector: the
 // solvers are deterministic, so they retrace their path without simulating and then go on.
-// The first record holds the calibration's identity; a journal of another identity is
+// The journal's name holds the calibration's identity; a journal of another identity is
 // refused (or discarded on request).
 #pragma once
 
@@ -24,7 +25,7 @@ namespace genu {
 
 class Journal;
 
-inline constexpr const char* kCalibJournalSchema = "genu-calibration-journal-1";
+inline constexpr const char* kCalibJournalSchema = "genu-calibration-journal-2";
 
 // What a resume checks: a hash of the specification text, its targets' numbers (a CSV may
 // change under the same text), the resolved base configuration and the genu build (an

@@ -7,9 +7,9 @@
 
 #include "calibrate/evaluation_journal.h"
 #include "engine/simulate.h"
+#include "infra/parallel.h"
 #include "model/model_builder.h"
-#include "sweep/parallel.h"
-#include "sweep/record.h"
+#include "results/run_file.h"
 
 namespace genu {
 namespace {
@@ -17,18 +17,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
-
-double InterpolateAt(const std::vector<double>& x, const std::vector<double>& y, double at) {
-  if (x.empty() || x.size() != y.size()) return kNaN;
-  if (at < x.front() - 1e-9 || at > x.back() + 1e-9) return kNaN;
-  const auto it = std::upper_bound(x.begin(), x.end(), at);
-  if (it == x.begin()) return y.front();
-  if (it == x.end()) return y.back();
-  const size_t j = static_cast<size_t>(it - x.begin()) - 1;
-  if (x[j + 1] == x[j]) return y[j];
-  const double w = std::clamp((at - x[j]) / (x[j + 1] - x[j]), 0.0, 1.0);
-  return y[j] + w * (y[j + 1] - y[j]);
-}
 
 CalibObjective::CalibObjective(const CalibSpec& spec)
     : spec_(spec), trial_bases_(spec.TrialBases()) {

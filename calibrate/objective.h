@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "calibrate/spec.h"
+#include "infra/interpolate.h"
 #include "model/config.h"
 
 namespace genu {
@@ -141,8 +142,5 @@ class CalibObjective {
   std::shared_ptr<Counters> counters_ = std::make_shared<Counters>();
   std::vector<Evaluation> history_;
 };
-
-// Linear interpolation of (x, y) at `at` (x increasing); NaN outside [x.front(), x.back()].
-double InterpolateAt(const std::vector<double>& x, const std::vector<double>& y, double at);
 
 }  // namespace genu

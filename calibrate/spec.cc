@@ -9,9 +9,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "infra/designs.h"
+#include "infra/spec_reading.h"
 #include "model/trial_table.h"
-#include "sweep/designs.h"
-#include "sweep/spec_reading.h"
 
 namespace genu {
 namespace {

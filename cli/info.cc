@@ -4,10 +4,10 @@
 
 #include "calibrate/solvers.h"
 #include "cli/commands.h"
+#include "infra/h5.h"
+#include "infra/parallel.h"
+#include "infra/version.h"
 #include "model/embedded.h"
-#include "model/version.h"
-#include "results/h5.h"
-#include "sweep/parallel.h"
 
 namespace genu::cli {
 namespace {

@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "model/version.h"
+#include "infra/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

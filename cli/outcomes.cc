@@ -6,35 +6,12 @@
 
 #include "cli/commands.h"
 #include "cli/run_config.h"
+#include "infra/quoting.h"
 #include "results/run_file.h"
 #include "sweep/sweep_file.h"
 
 namespace genu::cli {
 namespace {
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 // A sweep file: every variant's factors, status, reason and outcomes.
 int PrintSweepOutcomes(const std::string& path, bool json) {

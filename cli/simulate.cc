@@ -10,9 +10,9 @@
 #include "cli/commands.h"
 #include "cli/run_config.h"
 #include "engine/simulate.h"
+#include "infra/parallel.h"
 #include "model/model_builder.h"
 #include "results/run_file.h"
-#include "sweep/parallel.h"
 #include "sweep/sweep_file.h"
 
 namespace genu::cli {

@@ -11,8 +11,9 @@
 #include "cli/run_config.h"
 #include "cli/static_server.h"
 #include "cli/viewer_assets.h"
+#include "infra/quoting.h"
+#include "infra/version.h"
 #include "model/trial_table.h"
-#include "model/version.h"
 #include "results/run_file.h"
 #include "results/view_export.h"
 #include "sweep/sweep_file.h"
@@ -86,8 +87,8 @@ std::string OverlayJson(const std::string& spec) {
   return "{\"file\":" + JsonString(std::filesystem::path(path).filename().string()) +
          ",\"column\":" + JsonString(column) + ",\"channel\":" + JsonString(channel) +
          ",\"x_name\":" + JsonString(x_name) +
-         ",\"x\":" + JsonNumbers(table.Column(x_name, "--overlay")) + ",\"y\":" + JsonNumbers(y) +
-         "}";
+         ",\"x\":" + JsonNumbers(table.Column(x_name, "--overlay"), 6) +
+         ",\"y\":" + JsonNumbers(y, 6) + "}";
 }
 
 // data.js: the JSON as a string literal given to JSON.parse, which browsers read several times

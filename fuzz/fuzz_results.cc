@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "fuzz/fuzz_input.h"
-#include "results/h5.h"
+#include "infra/h5.h"
 #include "results/run_file.h"
 #include "sweep/analysis.h"
 #include "sweep/sweep_file.h"

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "import/picked_points.h"
+#include "infra/quoting.h"
 #include "model/config.h"
 
 namespace genu {
@@ -32,15 +33,6 @@ std::string Num(double v, int decimals = 2) {
 
 std::string Mm3(const Eigen::Vector3d& v_m) {
   return "[" + Num(v_m.x() / kMm) + ", " + Num(v_m.y() / kMm) + ", " + Num(v_m.z() / kMm) + "]";
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 std::string Require(const std::filesystem::path& path) {
@@ -105,7 +97,7 @@ std::string ImplantToml(const std::string& dir, const std::string& written_dir,
   const std::filesystem::path w(written_dir);
   const auto stl = [&](const char* file) {
     Require(d / file);
-    return Quote((w / file).generic_string());
+    return TomlString((w / file).generic_string());
   };
   std::ostringstream s;
   s << "# JW's implant (4th Grand Challenge, cruciate-retaining with the eTibia load-cell tray) "

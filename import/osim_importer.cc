@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 OsimImport Importer::Run() {
   out_.source_path = doc_.path();
   out_.model_name = doc_.model()->Attribute("name") ? doc_.model()->Attribute("name") : "";
-  if (out_.model_name.empty() || !BareKey(out_.model_name)) {
+  if (out_.model_name.empty() || !IsBareTomlKey(out_.model_name)) {
     out_.model_name = fs::path(doc_.path()).stem().string();
   }
   CheckUnits();

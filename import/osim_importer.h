@@ -24,6 +24,7 @@
 #include "import/osim.h"
 #include "import/osim_document.h"
 #include "import/osim_skeleton.h"
+#include "infra/quoting.h"
 
 namespace genu::osim_detail {
 
@@ -31,9 +32,7 @@ namespace genu::osim_detail {
 // Shortest text that reads back to the same double.
 std::string Num(double v);
 std::string Vec(const Eigen::Vector3d& v, double scale = 1.0);
-std::string Quote(const std::string& s);
-// A key TOML reads without quotes: letters, digits, '_' and '-'.
-bool BareKey(const std::string& s);
+// TomlString and IsBareTomlKey: infra/quoting.h.
 
 // Wrap objects (import/osim_wrap_objects.cc).
 // Does the straight segment a-b (ground) enter a wrap object's volume?

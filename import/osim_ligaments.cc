@@ -140,10 +140,10 @@ void Importer::Ligaments() {
     t << "\n# " << name << ": " << o.osim_body << " -> " << ins.osim_body << "; .osim slack length "
       << Num(1e3 * b.slack_length_m) << " mm, " << Num(b.linear_stiffness_N)
       << " N per unit strain\n";
-    t << "[subject.ligaments." << (BareKey(name) ? name : Quote(name)) << "]\n";
-    t << "origin_body = " << Quote(BodyName(o.body)) << "\n";
+    t << "[subject.ligaments." << (IsBareTomlKey(name) ? name : TomlString(name)) << "]\n";
+    t << "origin_body = " << TomlString(BodyName(o.body)) << "\n";
     t << "origin_mm = " << Vec(o.p, 1e3) << "\n";
-    t << "insertion_body = " << Quote(BodyName(ins.body)) << "\n";
+    t << "insertion_body = " << TomlString(BodyName(ins.body)) << "\n";
     t << "insertion_mm = " << Vec(ins.p, 1e3) << "\n";
     t << "stiffness_n_per_mm = " << Num(k_N_per_m * 1e-3) << "\n";
     t << "reference_pose_strain = " << Num(strain) << "\n";

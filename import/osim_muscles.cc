@@ -110,10 +110,10 @@ void Importer::Muscles() {
     t << "\n# " << f.name << ": " << f.origin.osim_body << " -> " << f.insertion.osim_body
       << "; max isometric force " << Num(f.max_force_N) << " N\n";
     t << "[subject.muscles." << f.name << "]\n";
-    t << "group = " << Quote(f.group) << "\n";
-    t << "origin_body = " << Quote(BodyName(f.origin.body)) << "\n";
+    t << "group = " << TomlString(f.group) << "\n";
+    t << "origin_body = " << TomlString(BodyName(f.origin.body)) << "\n";
     t << "origin_mm = " << Vec(f.origin.p, 1e3) << "\n";
-    t << "insertion_body = " << Quote(BodyName(f.insertion.body)) << "\n";
+    t << "insertion_body = " << TomlString(BodyName(f.insertion.body)) << "\n";
     t << "insertion_mm = " << Vec(f.insertion.p, 1e3) << "\n";
     t << "share = " << Num(f.max_force_N / group_force[f.group]) << "\n";
   }
@@ -172,8 +172,8 @@ void Importer::Muscles() {
     w << "\n# " << chosen << " (WrapCylinder on " << body << ", quadrant " << quadrant << ")\n";
     w << "[subject.wrapping." << chosen << "]\n";
     w << "enabled = true\n";
-    w << "group = " << Quote(group) << "\n";
-    w << "body = " << Quote(BodyName(gb->second)) << "\n";
+    w << "group = " << TomlString(group) << "\n";
+    w << "body = " << TomlString(BodyName(gb->second)) << "\n";
     w << "center_mm = " << Vec(X_bw.p, 1e3) << "\n";
     w << "radius_mm = " << Num(1e3 * doc_.Number(e, "radius")) << "\n";
   }

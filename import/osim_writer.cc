@@ -34,21 +34,6 @@ std::string Vec(const Eigen::Vector3d& v, double scale) {
   return "[" + Num(scale * v.x()) + ", " + Num(scale * v.y()) + ", " + Num(scale * v.z()) + "]";
 }
 
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
-}
-
-bool BareKey(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
-}
-
 void Importer::WriteTexts() {
   const std::string src = fs::path(doc_.path()).filename().string();
   std::ostringstream s;
@@ -59,7 +44,7 @@ void Importer::WriteTexts() {
     << "# patellofemoral joint, the ankle and the hip at the model's default pose (X anterior, Y "
        "superior, Z\n"
     << "# lateral); millimetres.\n\n";
-  s << "[subject]\nname = " << Quote(out_.model_name) << "\n";
+  s << "[subject]\nname = " << TomlString(out_.model_name) << "\n";
   s << "body_mass_kg = " << Num(total_mass_kg_) << "\n";
   s << "height_m = " << Num(height_m_)
     << (options_.height_m > 0.0
@@ -127,16 +112,16 @@ void Importer::WriteTexts() {
         "(docs/implant_mesh.md).\n";
   im << "[implant]\ntype = \"mesh\"\nfamily = \"pcr\"\nstl_unit = \"m\"\nfile_axes = \"+x +y "
         "+z\"\n";
-  im << "\n[implant.femur]\nstl_file = " << Quote(femur_mesh_) << "\n";
-  im << "\n[implant.insert]\nlateral_stl_file = " << Quote(insert_lateral())
-     << "\nmedial_stl_file = " << Quote(insert_medial())
+  im << "\n[implant.femur]\nstl_file = " << TomlString(femur_mesh_) << "\n";
+  im << "\n[implant.insert]\nlateral_stl_file = " << TomlString(insert_lateral())
+     << "\nmedial_stl_file = " << TomlString(insert_medial())
      << "  # split at z = " << Num(insert_split_mm_) << " mm in the tibia frame\n";
-  im << "base_stl_file = " << Quote(insert_base_) << "\n";
+  im << "base_stl_file = " << TomlString(insert_base_) << "\n";
   if (fit_.trochlea_fit_degree > 0) {
     im << "\n# The template's degree leaves a residual above its tolerance on this component.\n"
        << "[implant.trochlea]\nfit_degree = " << fit_.trochlea_fit_degree << "\n";
   }
-  im << "\n[implant.patella]\nstl_file = " << Quote(patella_mesh_) << "\n";
+  im << "\n[implant.patella]\nstl_file = " << TomlString(patella_mesh_) << "\n";
   if (material_e_mpa_ > 0.0) {
     im << "\n# Smith2018ContactMesh material (its " << Num(material_thickness_mm_)
        << " mm layer: genu measures the meshes)\n";

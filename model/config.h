@@ -17,15 +17,11 @@
 #include <variant>
 #include <vector>
 
+#include "infra/config_error.h"
+
 namespace genu {
 
 struct ParsedToml;  // a parsed TOML document (model/config.cc)
-
-// A configuration problem: names the source (file), the key, the value and the rule broken.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 using ConfigValue = std::variant<double, bool, std::string, std::vector<double>>;
 

@@ -7,9 +7,9 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "model/version.h"
-#include "results/durable.h"
-#include "results/h5.h"
+#include "infra/durable.h"
+#include "infra/h5.h"
+#include "infra/version.h"
 
 namespace genu {
 namespace {

@@ -7,12 +7,18 @@
 #include <vector>
 
 #include "engine/simulate.h"
+#include "infra/version.h"
 #include "model/config.h"
-#include "model/version.h"
 
 namespace genu {
 
 inline constexpr int kResultsSchemaVersion = 1;
+
+// Status codes stored per variant of a sweep and per evaluation of a calibration: -1 not yet
+// run, 0 completed, 1 ended abnormally (status and reason from the run), 2 refused (bad
+// parameter or an error building the model).
+inline constexpr int kVariantPending = -1, kVariantCompleted = 0, kVariantAbnormal = 1,
+                     kVariantRefused = 2;
 
 struct Provenance {
   std::string genu_version, git_commit, build_flags, dependencies, host, start_time_utc;
@@ -39,7 +45,7 @@ struct RunRecord {
   const Channel* Find(const std::string& channel) const;
 };
 
-// Writes one run to `path`, replacing it whole or not at all (results/durable.h); throws
+// Writes one run to `path`, replacing it whole or not at all (infra/durable.h); throws
 // std::runtime_error naming the path when the file cannot be written (DiskFullError when the
 // disk is full).
 void WriteSingleRun(const std::string& path, const SimulationResult& result, const Config& config,

@@ -10,6 +10,7 @@
 #include "engine/forward.h"
 #include "engine/kinematics.h"
 #include "engine/muscle_path.h"
+#include "infra/quoting.h"
 #include "results/geometry_export.h"
 
 namespace genu {
@@ -74,41 +75,6 @@ std::vector<Eigen::Vector3d> FibrePolyline(const Model& model, const Workspace& 
 }
 
 }  // namespace
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (c == '<') {
-      out += "\\u003c";  // keeps "</script>" out of a page's inline data
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v, int digits) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
-std::string JsonNumbers(const std::vector<double>& v, int digits) {
-  std::string out = "[";
-  for (size_t i = 0; i < v.size(); ++i) {
-    if (i) out += ',';
-    out += JsonNumber(v[i], digits);
-  }
-  return out + "]";
-}
 
 std::string Base64(const void* data, size_t bytes) {
   static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -198,7 +164,7 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
 
   out << "{\"label\":" << JsonString(label) << ",\"run\":" << JsonString(run.name)
       << ",\"status\":" << JsonString(run.status) << ",\"reason\":" << JsonString(run.reason)
-      << ",\"body_weight_N\":" << JsonNumber(model.body_weight_N) << ",\"samples\":" << n
+      << ",\"body_weight_N\":" << JsonNumber(model.body_weight_N, 6) << ",\"samples\":" << n
       << ",\"sample_stride\":" << stride;
 
   // Channels at the written samples.
@@ -208,14 +174,14 @@ ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
     std::vector<double> v;
     for (int i : samples) v.push_back(i < int(ch.values.size()) ? ch.values[i] : NAN);
     out << (c ? "," : "") << JsonString(ch.name) << ":{\"units\":" << JsonString(ch.units)
-        << ",\"description\":" << JsonString(ch.description) << ",\"values\":" << JsonNumbers(v)
+        << ",\"description\":" << JsonString(ch.description) << ",\"values\":" << JsonNumbers(v, 6)
         << "}";
   }
   out << "},\"outcomes\":[";
   for (size_t o = 0; o < run.outcomes.size(); ++o) {
     const Outcome& oc = run.outcomes[o];
     out << (o ? "," : "") << "{\"name\":" << JsonString(oc.name)
-        << ",\"value\":" << JsonNumber(oc.value) << ",\"units\":" << JsonString(oc.units)
+        << ",\"value\":" << JsonNumber(oc.value, 6) << ",\"units\":" << JsonString(oc.units)
         << ",\"description\":" << JsonString(oc.description) << "}";
   }
 

@@ -16,6 +16,7 @@
 
 #include <ostream>
 #include <string>
+
 #include <vector>
 
 #include "results/run_file.h"
@@ -37,11 +38,7 @@ struct ViewExportSummary {
 ViewExportSummary WriteRunView(const RunRecord& run, const std::string& label,
                                const ViewExportOptions& options, std::ostream& out);
 
-// JSON text helpers shared with the sweep's view (sweep/sweep_view.h).
-std::string JsonString(const std::string& s);
-// Shortest text of v with `digits` significant digits; null when not finite.
-std::string JsonNumber(double v, int digits = 6);
-std::string JsonNumbers(const std::vector<double>& v, int digits = 6);
+// Base64 of raw bytes (the page's meshes and clouds; JSON text: infra/quoting.h).
 std::string Base64(const void* data, size_t bytes);
 
 }  // namespace genu

@@ -2,17 +2,13 @@
 # with MPI when it is found (GENU_WITH_MPI).
 add_library(genu_sweep
   analysis.cc
-  designs.cc
-  journal.cc
-  parallel.cc
   record.cc
   runner.cc
   spec.cc
-  spec_reading.cc
   sweep_file.cc
   sweep_view.cc
 )
-target_link_libraries(genu_sweep PUBLIC genu_results TBB::tbb)
+target_link_libraries(genu_sweep PUBLIC genu_results genu_infra)
 if(GENU_WITH_MPI)
   target_sources(genu_sweep PRIVATE mpi_transport.cc)
   target_link_libraries(genu_sweep PUBLIC MPI::MPI_CXX)

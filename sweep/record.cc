@@ -7,6 +7,8 @@
 #include <exception>
 #include <limits>
 
+#include "infra/interpolate.h"
+#include "infra/record_codec.h"
 #include "model/model_builder.h"
 #include "results/run_file.h"
 
@@ -16,76 +18,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::uint32_t kRecordMagic = 0x31525647;  // "GVR1"
 
-class Writer {
- public:
-  template <typename T>
-  void Put(T v) {
-    char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    out_.append(b, sizeof(T));
-  }
-  void Put(const std::string& s) {
-    Put<std::uint64_t>(s.size());
-    out_ += s;
-  }
-  void Put(const std::vector<double>& v) {
-    Put<std::uint64_t>(v.size());
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
-  }
-  std::string& out() { return out_; }
-
- private:
-  std::string out_;
-};
-
-class Reader {
- public:
-  explicit Reader(std::string_view in) : in_(in) {}
-  template <typename T>
-  bool Get(T& v) {
-    if (in_.size() < sizeof(T)) return false;
-    std::memcpy(&v, in_.data(), sizeof(T));
-    in_.remove_prefix(sizeof(T));
-    return true;
-  }
-  bool Get(std::string& s) {
-    std::uint64_t n;
-    if (!Get(n) || in_.size() < n) return false;
-    s.assign(in_.data(), n);
-    in_.remove_prefix(n);
-    return true;
-  }
-  bool Get(std::vector<double>& v) {
-    std::uint64_t n;
-    if (!Get(n) || n > in_.size() / sizeof(double)) return false;
-    v.resize(n);
-    if (n) std::memcpy(v.data(), in_.data(), n * sizeof(double));
-    in_.remove_prefix(n * sizeof(double));
-    return true;
-  }
-  bool done() const { return in_.empty(); }
-
- private:
-  std::string_view in_;
-};
-
 }  // namespace
-
-std::uint32_t Crc32(std::string_view bytes) {
-  // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320), table-driven.
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : bytes) c = table[(c ^ b) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
 
 RecordLayout MakeRecordLayout(const Model& base_model, int channel_points) {
   RecordLayout layout;
@@ -107,25 +40,6 @@ RecordLayout MakeRecordLayout(const Model& base_model, int channel_points) {
     }
   }
   return layout;
-}
-
-std::vector<double> ResampleOverActivity(const std::vector<double>& pct,
-                                         const std::vector<double>& values, int points) {
-  std::vector<double> out(points, kNaN);
-  if (pct.empty() || values.size() != pct.size()) return out;
-  size_t j = 0;
-  for (int i = 0; i < points; ++i) {
-    const double x = 100.0 * i / (points - 1);
-    if (x < pct.front() - 1e-9 || x > pct.back() + 1e-9) continue;
-    while (j + 1 < pct.size() && pct[j + 1] < x) ++j;
-    if (j + 1 >= pct.size() || pct[j + 1] == pct[j]) {
-      out[i] = values[j];
-      continue;
-    }
-    const double w = std::clamp((x - pct[j]) / (pct[j + 1] - pct[j]), 0.0, 1.0);
-    out[i] = values[j] + w * (values[j + 1] - values[j]);
-  }
-  return out;
 }
 
 VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
@@ -175,8 +89,17 @@ VariantRecord RunVariant(std::uint64_t index, const Config& config, const Record
   return r;
 }
 
+JournalRecordFn VariantRecords(const std::function<void(VariantRecord&&)>& fn) {
+  return [fn](std::string_view bytes) {
+    std::optional<VariantRecord> r = DeserializeRecord(bytes);
+    if (!r) return false;
+    fn(std::move(*r));
+    return true;
+  };
+}
+
 std::string SerializeRecord(const VariantRecord& r) {
-  Writer w;
+  RecordWriter w;
   w.Put<std::uint32_t>(kRecordMagic);
   w.Put<std::uint64_t>(r.index);
   w.Put<std::int32_t>(r.status_code);
@@ -186,24 +109,18 @@ std::string SerializeRecord(const VariantRecord& r) {
   w.Put<double>(r.wall_time_s);
   w.Put(r.outcomes);
   w.Put(r.channels);
-  const std::uint32_t crc = Crc32(w.out());
-  w.Put<std::uint32_t>(crc);
-  return std::move(w.out());
+  return w.Sealed();
 }
 
 std::optional<VariantRecord> DeserializeRecord(std::string_view bytes) {
-  if (bytes.size() < 8) return std::nullopt;
-  std::uint32_t crc;
-  std::memcpy(&crc, bytes.data() + bytes.size() - 4, 4);
-  const std::string_view body = bytes.substr(0, bytes.size() - 4);
-  if (Crc32(body) != crc) return std::nullopt;
-  Reader in(body);
+  std::optional<RecordReader> in = RecordReader::Unseal(bytes);
+  if (!in) return std::nullopt;
   VariantRecord r;
   std::uint32_t magic;
   std::int32_t code;
-  if (!in.Get(magic) || magic != kRecordMagic || !in.Get(r.index) || !in.Get(code) ||
-      !in.Get(r.status) || !in.Get(r.reason) || !in.Get(r.config_hash) || !in.Get(r.wall_time_s) ||
-      !in.Get(r.outcomes) || !in.Get(r.channels) || !in.done()) {
+  if (!in->Get(magic) || magic != kRecordMagic || !in->Get(r.index) || !in->Get(code) ||
+      !in->Get(r.status) || !in->Get(r.reason) || !in->Get(r.config_hash) ||
+      !in->Get(r.wall_time_s) || !in->Get(r.outcomes) || !in->Get(r.channels) || !in->done()) {
     return std::nullopt;
   }
   r.status_code = code;

@@ -1,9 +1,10 @@
 // One finished variant as the sweep stores it: status, reason, outcomes in the sweep's outcome
 // order, channels resampled over activity %, wall time and configuration hash. Records travel
-// as checksummed byte strings: through the journal (sweep/journal.h) and between MPI ranks.
+// as checksummed byte strings: through the journal (infra/journal.h) and between MPI ranks.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -11,15 +12,13 @@
 
 #include "engine/model.h"
 #include "engine/simulate.h"
+#include "infra/interpolate.h"
+#include "infra/journal.h"
 #include "model/config.h"
 #include "model/shared_parts.h"
+#include "results/run_file.h"
 
 namespace genu {
-
-// Status codes stored per variant: -1 not yet run, 0 completed, 1 ended abnormally (status and
-// reason from the run), 2 refused (bad parameter or an error building the model).
-inline constexpr int kVariantPending = -1, kVariantCompleted = 0, kVariantAbnormal = 1,
-                     kVariantRefused = 2;
 
 struct VariantRecord {
   std::uint64_t index = 0;
@@ -44,15 +43,17 @@ RecordLayout MakeRecordLayout(const Model& base_model, int channel_points);
 VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
                          SharedParts* shared = nullptr);
 
-// The channel resampled onto `points` evenly spaced values of activity % (0..100) by linear
-// interpolation; NaN beyond the last sample (a run that ended early).
-std::vector<double> ResampleOverActivity(const std::vector<double>& activity_pct,
-                                         const std::vector<double>& values, int points);
+// The sweep's journal (infra/journal.h): its kind, named with the sweep's identity and shard
+// (-2: the name record of infra/record_codec.h; a -1 journal is refused as another file), how a
+// journal of another sweep is refused, and its records: each handed to fn, or false (ending the
+// intact prefix) for a record that is not a variant.
+inline constexpr const char* kSweepJournalKind = "genu-sweep-journal-2";
+inline const JournalRefusal kSweepJournalRefusal{"sweep"};
+JournalRecordFn VariantRecords(const std::function<void(VariantRecord&&)>& fn);
 
+// The record sealed by infra/record_codec.h (magic "GVR1").
 std::string SerializeRecord(const VariantRecord& record);
-// nullopt for a truncated or corrupt byte string.
+// nullopt for a truncated or corrupt byte string, or another kind of record.
 std::optional<VariantRecord> DeserializeRecord(std::string_view bytes);
-
-std::uint32_t Crc32(std::string_view bytes);
 
 }  // namespace genu

@@ -16,20 +16,17 @@
 #include <thread>
 #include <vector>
 
+#include "infra/durable.h"
+#include "infra/journal.h"
+#include "infra/parallel.h"
 #include "model/model_builder.h"
-#include "results/durable.h"
 #include "results/run_file.h"
-#include "sweep/journal.h"
-#include "sweep/parallel.h"
 #include "sweep/sweep_file.h"
 
 namespace genu {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The journal of a sweep names it: its kind and the sweep's identity and shard.
-constexpr const char* kSweepJournalKind = "genu-sweep-journal-1";
 
 // Stores records into a file in batches of 64 (bounded memory, few HDF5 opens).
 class BatchedWriter {
@@ -63,11 +60,12 @@ void Checkpoint(const std::string& path, const std::string& journal_path,
         stored.clear();
         fs::copy_file(path, tmp, fs::copy_options::overwrite_existing);
         BatchedWriter out(tmp);
-        Journal::ReplayNamed(journal_path, kSweepJournalKind, journal_identity,
-                             [&](VariantRecord&& r) {
+        Journal::ReplayNamed(journal_path, {kSweepJournalKind, journal_identity},
+                             VariantRecords([&](VariantRecord&& r) {
                                stored.emplace_back(r.index, r.status_code);
                                out.Add(std::move(r));
-                             });
+                             }),
+                             kSweepJournalRefusal);
         out.Flush();
       },
       [&](const std::string& tmp) {
@@ -185,8 +183,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     // Variants finished after the last checkpoint of the interrupted run.
     if (fs::exists(journal_path)) {
       // A journal of another sweep is refused before anything is written.
-      Journal::ReplayNamed(journal_path, kSweepJournalKind, journal_identity,
-                           [](VariantRecord&&) {});
+      Journal::ReplayNamed(journal_path, {kSweepJournalKind, journal_identity},
+                           VariantRecords([](VariantRecord&&) {}), kSweepJournalRefusal);
       Checkpoint(o.output, journal_path, journal_identity);
       c = ReadSweepState(o.output);
     }
@@ -234,7 +232,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   const int threads = o.threads > 0 ? o.threads : oneapi::tbb::info::default_concurrency();
   oneapi::tbb::concurrent_bounded_queue<std::optional<std::string>> queue;
   queue.set_capacity(2 * threads);
-  Journal journal(journal_path, kSweepJournalKind, journal_identity);
+  Journal journal(journal_path, {kSweepJournalKind, journal_identity}, kSweepJournalRefusal);
   const auto start = std::chrono::steady_clock::now();
   auto seconds = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "infra/spec_reading.h"
 #include "model/embedded.h"
-#include "sweep/spec_reading.h"
 
 namespace genu {
 namespace {

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "infra/designs.h"
 #include "model/config.h"
-#include "sweep/designs.h"
 
 namespace genu {
 

@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "results/h5.h"
+#include "infra/h5.h"
 
 namespace genu {
 namespace {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "infra/quoting.h"
 #include "model/config.h"
 #include "model/model_builder.h"
 #include "results/view_export.h"
@@ -53,14 +54,14 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
 
   out << "{\"label\":" << JsonString(label) << ",\"name\":" << JsonString(h.name)
       << ",\"description\":" << JsonString(h.description) << ",\"design\":" << JsonString(h.design)
-      << ",\"body_weight_N\":" << JsonNumber(body_weight_N)
+      << ",\"body_weight_N\":" << JsonNumber(body_weight_N, 6)
       << ",\"factor_names\":" << JsonStrings(h.factor_names) << ",\"variants\":[";
   for (size_t i = 0; i < n; ++i) {
     out << (i ? "," : "") << "{\"index\":" << i << ",\"status\":"
         << JsonString(s.status_code[i] == kVariantPending ? "pending" : s.status[i])
         << ",\"reason\":" << JsonString(s.reason[i])
         << ",\"factors\":" << JsonNumbers(h.factors[i], 8)
-        << ",\"outcomes\":" << JsonNumbers(s.outcomes[i]) << "}";
+        << ",\"outcomes\":" << JsonNumbers(s.outcomes[i], 6) << "}";
   }
   out << "],\"outcome_names\":" << JsonStrings(h.layout.outcome_names)
       << ",\"outcome_units\":" << JsonStrings(h.layout.outcome_units);
@@ -71,7 +72,8 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
   for (const MainEffect& e : MainEffects(s)) {
     out << (first ? "" : ",") << "{\"factor\":" << JsonString(e.factor)
         << ",\"outcome\":" << JsonString(e.outcome) << ",\"level\":" << JsonNumbers(e.level, 8)
-        << ",\"mean\":" << JsonNumbers(e.mean) << ",\"range\":" << JsonNumber(e.range()) << "}";
+        << ",\"mean\":" << JsonNumbers(e.mean, 6) << ",\"range\":" << JsonNumber(e.range(), 6)
+        << "}";
     first = false;
   }
 
@@ -84,7 +86,7 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
     const std::vector<std::vector<double>> values = ReadSweepChannel(path, name);
     out << (first ? "" : ",") << JsonString(name)
         << ":{\"units\":" << JsonString(h.layout.channel_units[c]) << ",\"values\":[";
-    for (size_t i = 0; i < values.size(); ++i) out << (i ? "," : "") << JsonNumbers(values[i]);
+    for (size_t i = 0; i < values.size(); ++i) out << (i ? "," : "") << JsonNumbers(values[i], 6);
     out << "]}";
     first = false;
     ++summary.channels;

@@ -14,7 +14,7 @@ import os
 import re
 import sys
 
-FOLDERS = ["engine", "model", "results", "sweep", "calibrate", "import", "cli"]
+FOLDERS = ["engine", "infra", "model", "results", "sweep", "calibrate", "import", "cli"]
 INCLUDE = re.compile(r'^\s*#\s*include\s+[<"]([^">]+)[">]', re.M)
 
 

@@ -12,8 +12,8 @@
 #include <fstream>
 #include <string>
 
-#include "results/h5.h"
-#include "sweep/designs.h"
+#include "infra/designs.h"
+#include "infra/h5.h"
 #include "sweep/record.h"
 #include "tests/calibrate/fixture.h"
 

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "calibrate/calibration.h"
-#include "results/h5.h"
-#include "sweep/designs.h"
+#include "infra/designs.h"
+#include "infra/h5.h"
 #include "sweep/record.h"
 #include "tests/calibrate/fixture.h"
 

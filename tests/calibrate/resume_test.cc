@@ -17,7 +17,7 @@
 
 #include "calibrate/calibration.h"
 #include "calibrate/evaluation_journal.h"
-#include "sweep/record.h"
+#include "infra/record_codec.h"
 #include "tests/calibrate/fixture.h"
 
 namespace genu {
@@ -142,16 +142,20 @@ TEST(CalibrationResume, JournalOfAnotherCalibrationIsRefusedOrDiscarded) {
   // A file that is not a calibration journal is not overwritten.
   const std::string foreign = TempDir() + "/foreign.journal";
   std::ofstream(foreign) << "not a journal";
-  VariantRecord r;
-  r.status = "completed";
   {
+    // A sealed record of another kind first: intact, but not a journal's name.
+    RecordWriter w;
+    w.Put<std::uint32_t>(0x31525647);  // a sweep variant's magic
+    w.Put(std::string("completed"));
+    const std::string bytes = w.Sealed();
     std::ofstream out(foreign, std::ios::binary | std::ios::trunc);
-    const std::string bytes = SerializeRecord(r);
     const std::uint64_t n = bytes.size();
     out.write(reinterpret_cast<const char*>(&n), sizeof n);
     out << bytes;
   }
+  const std::uintmax_t size = std::filesystem::file_size(foreign);
   EXPECT_THROW(EvaluationJournal(foreign, ia, false), ConfigError);
+  EXPECT_EQ(std::filesystem::file_size(foreign), size);  // left as it was
 }
 
 TEST(CalibrationFitShort, ParallelStartsAreTheSameOnOneOrTwoThreads) {

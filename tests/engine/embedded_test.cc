@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "model/version.h"
+#include "infra/version.h"
 
 namespace genu {
 namespace {

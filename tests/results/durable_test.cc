@@ -1,5 +1,5 @@
 // An output is replaced whole or not at all, and only one writer holds it at a time.
-#include "results/durable.h"
+#include "infra/durable.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "results/h5.h"
+#include "infra/h5.h"
 
 #include <gtest/gtest.h>
 

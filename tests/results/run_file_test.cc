@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "results/h5.h"
+#include "infra/h5.h"
 #include "tests/error_of.h"
 
 namespace genu {

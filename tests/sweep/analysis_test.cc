@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "sweep/designs.h"
+#include "infra/designs.h"
 
 namespace genu {
 namespace {

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "infra/durable.h"
+#include "infra/journal.h"
 #include "model/config.h"
-#include "results/durable.h"
-#include "sweep/journal.h"
 #include "sweep/runner.h"
 #include "sweep/sweep_file.h"
 #include "tests/error_of.h"
@@ -99,7 +99,7 @@ TEST(SweepDurability, ASecondWriterOnTheSameOutputIsRefused) {
 void WriteJournalOf(const std::string& sweep_file, const std::string& journal,
                     const std::vector<VariantRecord>& records) {
   const std::string identity = ReadSweepFile(sweep_file).header.identity + " shard 0/1";
-  Journal j(journal, "genu-sweep-journal-1", identity);
+  Journal j(journal, {kSweepJournalKind, identity}, kSweepJournalRefusal);
   for (const VariantRecord& r : records) j.Append(SerializeRecord(r));
 }
 
@@ -183,7 +183,7 @@ TEST(SweepDurability, ADiskFullDuringACheckpointLosesNothing) {
                                      [](int c) { return c != kVariantPending; });
   EXPECT_GE(in_file, 1);
   std::uint64_t journaled = 0;
-  Journal::Replay(out + ".journal", [&](VariantRecord&&) { ++journaled; });
+  Journal::Replay(out + ".journal", [&](std::string_view) { return ++journaled > 0; });
   EXPECT_GE(journaled, 2u);  // its name and at least the variant whose checkpoint failed
   fs::remove(filler);
   std::uint64_t ran_again = 0;

@@ -1,4 +1,4 @@
-#include "sweep/parallel.h"
+#include "infra/parallel.h"
 
 #include <gtest/gtest.h>
 

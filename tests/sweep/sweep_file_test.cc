@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "infra/h5.h"
+#include "infra/journal.h"
 #include "model/config.h"
-#include "results/h5.h"
-#include "sweep/journal.h"
 #include "tests/error_of.h"
 #include "tests/small_sweep_header.h"
 
@@ -165,7 +165,8 @@ TEST(Journal, AHugeLengthEndsTheIntactPrefixWithoutAllocating) {
   AppendFrame(path, first.size(), first);
   AppendFrame(path, 1ull << 40, "short");  // 1 TiB claimed, 5 bytes present
   int seen = 0;
-  const std::uint64_t good = Journal::Replay(path, [&](VariantRecord&&) { ++seen; });
+  const std::uint64_t good =
+      Journal::Replay(path, VariantRecords([&](VariantRecord&&) { ++seen; }));
   EXPECT_EQ(seen, 1);
   EXPECT_EQ(good, sizeof(std::uint64_t) + first.size());
   fs::remove(path);
@@ -174,17 +175,20 @@ TEST(Journal, AHugeLengthEndsTheIntactPrefixWithoutAllocating) {
 TEST(Journal, ANamedJournalKeepsItsNameAcrossClearAndRefusesAnotherSweep) {
   const std::string path = TempPath("named.journal");
   {
-    Journal j(path, "genu-sweep-journal-1", "aaaa shard 0/1");
+    Journal j(path, {kSweepJournalKind, "aaaa shard 0/1"}, kSweepJournalRefusal);
     j.Append(SerializeRecord(Record(1)));
     j.Clear();
     j.Append(SerializeRecord(Record(2)));
   }
   std::vector<std::uint64_t> seen;
-  Journal::ReplayNamed(path, "genu-sweep-journal-1", "aaaa shard 0/1",
-                       [&](VariantRecord&& r) { seen.push_back(r.index); });
+  Journal::ReplayNamed(path, {kSweepJournalKind, "aaaa shard 0/1"},
+                       VariantRecords([&](VariantRecord&& r) { seen.push_back(r.index); }),
+                       kSweepJournalRefusal);
   EXPECT_EQ(seen, std::vector<std::uint64_t>{2});
   const std::uintmax_t size = fs::file_size(path);
-  const std::string e = ErrorOf([&] { Journal j(path, "genu-sweep-journal-1", "bbbb shard 0/1"); });
+  const std::string e = ErrorOf([&] {
+    Journal j(path, {kSweepJournalKind, "bbbb shard 0/1"}, kSweepJournalRefusal);
+  });
   EXPECT_NE(e.find(path + ": the journal of another sweep (identity aaaa shard 0/1"),
             std::string::npos)
       << e;
@@ -196,9 +200,11 @@ TEST(Journal, AnUnnamedJournalIsNotTakenForASweepsJournal) {
   const std::string path = TempPath("unnamed.journal");
   const std::string record = SerializeRecord(Record(0));
   AppendFrame(path, record.size(), record);
-  const std::string e = ErrorOf(
-      [&] { Journal::ReplayNamed(path, "genu-sweep-journal-1", "x", [](VariantRecord&&) {}); });
-  EXPECT_NE(e.find("not a genu-sweep-journal-1"), std::string::npos) << e;
+  const std::string e = ErrorOf([&] {
+    Journal::ReplayNamed(path, {kSweepJournalKind, "x"}, VariantRecords([](VariantRecord&&) {}),
+                         kSweepJournalRefusal);
+  });
+  EXPECT_NE(e.find(std::string("not a ") + kSweepJournalKind), std::string::npos) << e;
   fs::remove(path);
 }
 

@@ -1,4 +1,4 @@
-#include "results/durable.h"
+#include "infra/durable.h"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "sweep/journal.h"
+#include "infra/journal.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -7,11 +7,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
-#include "model/config.h"
-#include "results/durable.h"
+#include "infra/config_error.h"
+#include "infra/durable.h"
 
 namespace genu {
 namespace {
@@ -35,8 +36,7 @@ std::uint64_t FrameBytes(const std::string& path) {
 
 }  // namespace
 
-std::uint64_t Journal::Replay(const std::string& path,
-                              const std::function<void(VariantRecord&&)>& fn) {
+std::uint64_t Journal::Replay(const std::string& path, const JournalRecordFn& fn) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return 0;
   std::error_code ec;
@@ -50,58 +50,52 @@ std::uint64_t Journal::Replay(const std::string& path,
     if (n > size - good - sizeof n) break;  // a torn or corrupt length
     bytes.resize(n);
     if (!in.read(bytes.data(), static_cast<std::streamsize>(n))) break;
-    std::optional<VariantRecord> r = DeserializeRecord(bytes);
-    if (!r) break;
-    fn(std::move(*r));
+    if (!RecordReader::Unseal(bytes) || !fn(bytes)) break;
     good += sizeof n + n;
   }
   return good;
 }
 
-VariantRecord JournalNameRecord(const std::string& kind, const std::string& identity) {
-  VariantRecord name;
-  name.status = kind;
-  name.config_hash = identity;
-  return name;
-}
-
-std::uint64_t Journal::ReplayNamed(const std::string& path, const std::string& kind,
-                                   const std::string& identity,
-                                   const std::function<void(VariantRecord&&)>& fn) {
+std::uint64_t Journal::ReplayNamed(const std::string& path, const JournalName& name,
+                                   const JournalRecordFn& fn, const JournalRefusal& refusal) {
   bool first = true;
-  std::string found_kind, found_identity;
-  const std::uint64_t good = Replay(path, [&](VariantRecord&& r) {
-    if (first) {
-      first = false;
-      found_kind = r.status;
-      found_identity = r.config_hash;
-    } else if (found_kind == kind && found_identity == identity) {
-      fn(std::move(r));
-    }
+  std::optional<JournalName> found;
+  const std::uint64_t good = Replay(path, [&](std::string_view bytes) {
+    if (!first)
+      return found->kind == name.kind && found->identity == name.identity ? fn(bytes) : true;
+    first = false;
+    found = UnsealJournalName(bytes);
+    return true;
   });
   if (first) return good;  // new, or cut off before its name record was complete
-  if (found_kind != kind) {
-    throw ConfigError(path + ": not a " + kind + " (its first record names \"" + found_kind +
+  if (!found) {
+    throw ConfigError(path + ": not a " + name.kind +
+                      " (its first record is not a journal's name: a journal of an older genu, "
+                      "or another file); remove it or choose another output");
+  }
+  if (found->kind != name.kind) {
+    throw ConfigError(path + ": not a " + name.kind + " (its first record names \"" + found->kind +
                       "\"); remove it or choose another output");
   }
-  if (found_identity != identity) {
-    throw ConfigError(path + ": the journal of another sweep (identity " + found_identity +
-                      "; this one " + identity +
-                      "): its variants do not belong here; remove it or choose another output");
+  if (found->identity != name.identity) {
+    throw ConfigError(path + ": the journal of another " + refusal.owner + " (identity " +
+                      found->identity + "; this one " + name.identity +
+                      "): its records do not belong here; " + refusal.advice);
   }
   return good;
 }
 
 Journal::Journal(std::string path) : path_(std::move(path)) {
-  Open(Replay(path_, [](VariantRecord&&) {}));
+  Open(Replay(path_, [](std::string_view) { return true; }));
 }
 
-Journal::Journal(std::string path, const std::string& kind, const std::string& identity)
+Journal::Journal(std::string path, const JournalName& name, const JournalRefusal& refusal)
     : path_(std::move(path)) {
   // Checked before anything changes the file: a foreign journal is left as it is.
-  Open(ReplayNamed(path_, kind, identity, [](VariantRecord&&) {}));
+  Open(ReplayNamed(
+      path_, name, [](std::string_view) { return true; }, refusal));
   if (bytes_ == 0) {
-    Append(SerializeRecord(JournalNameRecord(kind, identity)));
+    Append(SealJournalName(name));
     SyncFolderOf(path_);  // the new file's name too
   }
   name_bytes_ = bytes_ == 0 ? 0 : FrameBytes(path_);
@@ -119,11 +113,11 @@ Journal::~Journal() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void Journal::Append(const std::string& record_bytes) {
+void Journal::Append(const std::string& sealed_record) {
   std::string frame(sizeof(std::uint64_t), '\0');
-  const std::uint64_t n = record_bytes.size();
+  const std::uint64_t n = sealed_record.size();
   std::memcpy(frame.data(), &n, sizeof n);
-  frame += record_bytes;
+  frame += sealed_record;
   size_t done = 0;
   while (done < frame.size()) {
     const ssize_t w = ::write(fd_, frame.data() + done, frame.size() - done);

@@ -1,4 +1,4 @@
-#include "sweep/designs.h"
+#include "infra/designs.h"
 
 #include <array>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "sweep/spec_reading.h"
+#include "infra/spec_reading.h"
 
 #include <filesystem>
 #include <fstream>

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "model/config.h"
+#include "infra/config_error.h"
 
 namespace genu {
 

@@ -1,4 +1,4 @@
-#include "model/version.h"
+#include "infra/version.h"
 
 #include <toml++/toml.h>
 #include <Eigen/Core>
