@@ -149,9 +149,8 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
   in.external_force_N = -Xy(knee.force_N);
   in.external_moment_N_m = -(knee.moment_N_m.z() + Cross(Xy(knee.p_knee_N) - K, Xy(knee.force_N)));
 
-  // Contacts: the tibiofemoral pairs (lateral and medial, engine/outputs.cc's indices 0 and 1)
-  // on the shank, the patellofemoral pair (2) on the patella; any other pair between the thigh
-  // and the shank is other known load on the shank.
+  // Contacts by role: the tibiofemoral pairs (lateral, medial, a cam-post) on the shank, the
+  // patellofemoral pair on the patella.
   Planar tf, pf, shank_other, patella_other;
   for (size_t i = 0; i < model.contacts.size(); ++i) {
     const ContactPair& pair = model.contacts[i];
@@ -161,22 +160,19 @@ SagittalInverseInput SagittalInputFromState(const Model& model, const Workspace&
     const BodyKinematics& k = ws.body[pair.surface_body];
     const double w = c.points_in_contact > 0 ? c.normal_force_N : 0.0;
     const Eigen::Vector3d mean = k.p_NoBo_N + k.R_NB * c.mean_contact_point_B;
-    if (i < 2) {
+    if (IsTibiofemoral(pair.role)) {
       // On the insert (the surface body): minus the force on the femoral condyle.
       tf.AddWrench(-f, -m);
       if (w > 0.0) {
         tf.point_sum += w * Xy(mean);
         tf.weight += w;
       }
-    } else if (i == 2) {
+    } else {  // patellofemoral
       pf.AddWrench(f, m);
       if (w > 0.0) {
         pf.point_sum += w * Xy(mean);
         pf.weight += w;
       }
-    } else {
-      if (OnShank(pair.cloud_body) && OnThigh(pair.surface_body)) shank_other.AddWrench(f, m);
-      if (OnShank(pair.surface_body) && OnThigh(pair.cloud_body)) shank_other.AddWrench(-f, -m);
     }
   }
   in.tf_contact_m = PointOnLine(tf.force, tf.moment, tf.MeanPoint(K));

@@ -87,8 +87,15 @@ struct MuscleFibre {
   int wrap_cylinder = -1;  // index into Model::wrap_cylinders, -1 for a straight line
 };
 
+// What a contact pair is to the knee: outputs and placement address pairs by role, never by
+// position in Model::contacts. Every femur-insert pair is tibiofemoral (the telemetric implant
+// measures their sum through the tray); a cam-post pair is one of them.
+enum class ContactRole { kTibiofemoralLateral, kTibiofemoralMedial, kCamPost, kPatellofemoral };
+inline bool IsTibiofemoral(ContactRole r) { return r != ContactRole::kPatellofemoral; }
+
 struct ContactPair {
-  std::string name;  // "tf_lateral", "tf_medial", "patellofemoral"
+  std::string name;  // the channel prefix: "tf_lateral", "tf_medial", "patellofemoral"
+  ContactRole role = ContactRole::kTibiofemoralLateral;
   int cloud_body = kFemur;
   int surface_body = kInsert;
   PointCloud cloud;           // in the cloud body's frame
@@ -229,6 +236,13 @@ struct Model {
   std::vector<MuscleFibre> muscles;
   std::vector<WrapCylinder> wrap_cylinders;
   std::vector<ContactPair> contacts;
+  // The index in `contacts` of the first pair with `role`; -1 when the implant has none.
+  int ContactIndex(ContactRole role) const {
+    for (size_t i = 0; i < contacts.size(); ++i) {
+      if (contacts[i].role == role) return static_cast<int>(i);
+    }
+    return -1;
+  }
 
   // The activity: flexion-driven (motion and flexion) or time-driven (timed; flexion then holds
   // only the start flexion and the duration of the window).

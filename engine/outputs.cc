@@ -74,8 +74,8 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   }
   Eigen::Vector3d lat = Eigen::Vector3d::Constant(kNan), med = lat;
   if (ws) {
-    lat = CondyleLowPoint_I(m, *ws, 0);
-    med = CondyleLowPoint_I(m, *ws, 1);
+    lat = CondyleLowPoint_I(m, *ws, m.ContactIndex(ContactRole::kTibiofemoralLateral));
+    med = CondyleLowPoint_I(m, *ws, m.ContactIndex(ContactRole::kTibiofemoralMedial));
   }
   out("lateral_ap_mm", "mm",
       "AP position (+ anterior) of the lateral femoral low point on the tray", 1e3 * lat.x());
@@ -117,14 +117,22 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
     out(n + "_max_depth_mm", "mm", n + " deepest penetration",
         val([&](const Workspace& w) { return 1e3 * std::max(0.0, w.contact[i].max_depth_m); }));
   }
-  out("tf_total_force_N", "N", "total tibiofemoral force (lateral + medial resultant)",
-      val([&](const Workspace& w) {
-        return (w.contact[0].force_on_cloud_B + w.contact[1].force_on_cloud_B).norm();
-      }));
+  // The tibiofemoral resultant: every femur-insert pair (lateral, medial, a cam-post), summed
+  // in the order of Model::contacts.
+  auto tf_total = [&m](const Workspace& w) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < m.contacts.size(); ++i) {
+      if (IsTibiofemoral(m.contacts[i].role)) f += w.contact[i].force_on_cloud_B;
+    }
+    return f.norm();
+  };
+  const bool cam_post = m.ContactIndex(ContactRole::kCamPost) >= 0;
+  out("tf_total_force_N", "N",
+      cam_post ? "total tibiofemoral force (lateral + medial + cam-post resultant)"
+               : "total tibiofemoral force (lateral + medial resultant)",
+      val(tf_total));
   out("tf_total_force_BW", "BW", "total tibiofemoral force in body weights",
-      val([&](const Workspace& w) {
-        return (w.contact[0].force_on_cloud_B + w.contact[1].force_on_cloud_B).norm() / bw;
-      }));
+      val([tf_total, bw](const Workspace& w) { return tf_total(w) / bw; }));
 
   // Soft tissue.
   for (size_t i = 0; i < m.ligaments.size(); ++i) {

@@ -57,7 +57,7 @@ double PatellarLigamentLength(const Model& m, const VectorQ& q) {
 // Zero patella height: the patella translates along its own X (towards the femur is -X)
 // until the dome just touches the trochlea.
 void TouchTrochlea(const Model& m, VectorQ& q) {
-  const ContactPair& pf = m.contacts[2];
+  const ContactPair& pf = m.contacts[m.ContactIndex(ContactRole::kPatellofemoral)];
   const Eigen::Vector3d x_F =
       Eigen::AngleAxisd(q[kPfFlexion], Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitX();
   for (int it = 0; it < 30; ++it) {
@@ -105,12 +105,17 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
     mat->friction_velocity_m_per_s = v_eps;
   }
 
-  ContactPair lateral{
-      "tf_lateral", kFemur, kInsert, geometry.femur_lateral, geometry.plateau_lateral, material};
-  ContactPair medial{"tf_medial", kFemur, kInsert, geometry.femur_medial, geometry.plateau_medial,
-                     material};
-  ContactPair pf{"patellofemoral",      kPatella,          kFemur,
-                 geometry.patella_dome, geometry.trochlea, button};
+  ContactPair lateral{"tf_lateral",           ContactRole::kTibiofemoralLateral, kFemur,  kInsert,
+                      geometry.femur_lateral, geometry.plateau_lateral,          material};
+  ContactPair medial{"tf_medial",           ContactRole::kTibiofemoralMedial, kFemur,  kInsert,
+                     geometry.femur_medial, geometry.plateau_medial,          material};
+  ContactPair pf{"patellofemoral",
+                 ContactRole::kPatellofemoral,
+                 kPatella,
+                 kFemur,
+                 geometry.patella_dome,
+                 geometry.trochlea,
+                 button};
   RotateCloud(lateral.cloud, R_FC);
   RotateCloud(medial.cloud, R_FC);
   pf.surface.R_BS = R_FC * pf.surface.R_BS;
@@ -139,8 +144,8 @@ VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, con
   q[kPfTy] = poses.p_FoPo_F.y() + c.Number("implant.placement.patellar_height_mm", -30, 30) * kMm;
   q[kPfTz] = poses.p_FoPo_F.z();
 
-  const ContactPair& lat = m.contacts[0];
-  const ContactPair& med = m.contacts[1];
+  const ContactPair& lat = m.contacts[m.ContactIndex(ContactRole::kTibiofemoralLateral)];
+  const ContactPair& med = m.contacts[m.ContactIndex(ContactRole::kTibiofemoralMedial)];
   // Newton on (lateral depth, medial depth) = 0 over (adduction, ty), finite differences.
   for (int it = 0; it < 30; ++it) {
     const double dl = DeepestPoint(m, lat, q), dm = DeepestPoint(m, med, q);

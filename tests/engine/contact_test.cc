@@ -296,7 +296,8 @@ TEST(Contact, RotatedSceneWithALeverTurnsTheMomentWithIt) {
 TEST(ArticularContact, BodiesMovingTogetherFeelTheStaticForceAndOppositeWrenches) {
   SphereCase s;
   Model model = BuildModel(Config::Defaults());
-  ContactPair pair{"test", kFemur, kInsert, s.cloud, s.plane, s.material};
+  ContactPair pair{"test",    ContactRole::kTibiofemoralLateral, kFemur, kInsert, s.cloud, s.plane,
+                   s.material};
   pair.material.damping_s_per_m = 1.0;
   pair.material.friction_coefficient = 0.05;
   model.contacts = {pair};

@@ -115,6 +115,40 @@ TEST(Channels, BodyWeightChannelsAreTheirNewtonsOverTheSubjectsWeight) {
   EXPECT_NEAR(value("tf_total_force_BW"), newtons / (79.5 * 9.81), 1e-12 * newtons);
 }
 
+// The tibiofemoral resultant is summed by role: the default implant has one pair per role and
+// no cam-post; every femur-insert pair counts, the patellofemoral pair does not.
+TEST(Channels, TibiofemoralTotalSumsTheFemurInsertPairsByRole) {
+  const Model& m = DefaultModel();
+  EXPECT_EQ(m.contacts[m.ContactIndex(ContactRole::kTibiofemoralLateral)].name, "tf_lateral");
+  EXPECT_EQ(m.contacts[m.ContactIndex(ContactRole::kTibiofemoralMedial)].name, "tf_medial");
+  EXPECT_EQ(m.contacts[m.ContactIndex(ContactRole::kPatellofemoral)].name, "patellofemoral");
+  EXPECT_EQ(m.ContactIndex(ContactRole::kCamPost), -1);
+  Workspace ws(m);
+  ASSERT_TRUE(Settle(m, ws).converged);
+  Forward(m, ws);
+  auto total = [&](const Model& model) -> double {
+    std::vector<Channel> channels = DeclareChannels(model);
+    RecordSample(model, ws, channels);
+    for (const Channel& c : channels) {
+      if (c.name == "tf_total_force_N") return c.values.at(0);
+    }
+    ADD_FAILURE() << "no channel tf_total_force_N";
+    return NAN;
+  };
+  const int lat = m.ContactIndex(ContactRole::kTibiofemoralLateral);
+  const int med = m.ContactIndex(ContactRole::kTibiofemoralMedial);
+  const int pf = m.ContactIndex(ContactRole::kPatellofemoral);
+  const Eigen::Vector3d by_hand =
+      ws.contact[lat].force_on_cloud_B + ws.contact[med].force_on_cloud_B;
+  ASSERT_GT(by_hand.norm(), 100.0);
+  ASSERT_GT(ws.contact[pf].force_on_cloud_B.norm(), 1.0);
+  EXPECT_DOUBLE_EQ(total(m), by_hand.norm());
+  // The same state with the third pair taken for a cam-post: its force joins the resultant.
+  Model relabelled = m;
+  relabelled.contacts[pf].role = ContactRole::kCamPost;
+  EXPECT_NEAR(total(relabelled), (by_hand + ws.contact[pf].force_on_cloud_B).norm(), 1e-9);
+}
+
 TEST(Channels, EveryNameIsUniqueAndCarriesUnits) {
   const std::vector<Channel> channels = DeclareChannels(DefaultModel());
   std::set<std::string> names;
