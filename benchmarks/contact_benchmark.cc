@@ -11,7 +11,7 @@ namespace {
 using genu::ContactMaterial;
 using genu::ContactResult;
 using genu::ContactScratch;
-using genu::PcrImplantGeometry;
+using genu::ImplantGeometry;
 using genu::PcrImplantParams;
 
 enum Mode { kApart = 0, kInContact = 1, kNoBroadPhase = 2 };
@@ -22,8 +22,8 @@ void Run(benchmark::State& state, bool patellofemoral) {
   PcrImplantParams params;
   params.femur.point_spacing_mm = spacing_mm;
   params.patella.point_spacing_mm = spacing_mm;
-  const PcrImplantGeometry g = genu::BuildPcrImplant(params);
-  const genu::PcrReferencePoses poses = genu::PcrImplantReferencePoses(g);
+  const ImplantGeometry g = genu::BuildPcrImplant(params);
+  const genu::ImplantReferencePoses poses = genu::ReferencePosesOf(g);
   const genu::PointCloud& cloud = patellofemoral ? g.patella_dome : g.femur_lateral;
   genu::PolynomialSurface surface = patellofemoral ? g.trochlea : g.plateau_lateral;
   if (mode == kNoBroadPhase) surface.bounds.valid = false;

@@ -139,10 +139,10 @@ MeshImplant BuildJwImplant(const std::string& implant_toml) {
 
 // The femur in the insert frame and the patella in the femur at full extension, as the model
 // builder places them ("zero femur height", "zero patella height").
-PcrReferencePoses Poses(const MeshImplant& implant, double patella_si_m) {
-  PcrImplantGeometry g = implant.geometry;  // clouds and surfaces are copied once per call
+ImplantReferencePoses Poses(const MeshImplant& implant, double patella_si_m) {
+  ImplantGeometry g = implant.geometry;  // clouds and surfaces are copied once per call
   g.patella_reference_si_m = patella_si_m;
-  return PcrImplantReferencePoses(g);
+  return ReferencePosesOf(g);
 }
 
 [[noreturn]] void Anatomy(const std::string& what) {
@@ -169,7 +169,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   // The implant first (its frames are the bodies' frames), with a provisional patella height.
   std::string implant_toml = ImplantToml(dir, dir, 20.0, 1e3 * options.patellar_ligament_length_m);
   out.implant = BuildJwImplant(implant_toml);
-  const PcrImplantGeometry& g = out.implant.geometry;
+  const ImplantGeometry& g = out.implant.geometry;
 
   // Landmarks in genu body frames.
   const std::filesystem::path lm = std::filesystem::path(dir) / "landmarks";
@@ -210,7 +210,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   auto ref_mm = [&](const std::string& key) -> Eigen::Vector3d {
     return reference.Vector3(key) * kMm * scale;
   };
-  const PcrReferencePoses extension = Poses(out.implant, 0.02);
+  const ImplantReferencePoses extension = Poses(out.implant, 0.02);
   out.p_ToFo_T = extension.p_IoFo_I;  // T = I at neutral placement
   auto ligament_length = [&](double si_m, Eigen::Vector3d* p_FoPo_F) {
     *p_FoPo_F = Poses(out.implant, si_m).p_FoPo_F;

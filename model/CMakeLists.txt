@@ -11,6 +11,7 @@ add_library(genu_model
   config.cc
   embedded.cc
   ground_reaction_reader.cc
+  implant_geometry.cc
   implant_mesh.cc
   implant_pcr.cc
   mesh_steps.cc

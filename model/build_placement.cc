@@ -15,7 +15,7 @@ namespace build {
 namespace {
 
 // The contact geometry of the implant type (checked by BuildModel).
-PcrImplantGeometry BuildImplantGeometry(const Config& c) {
+ImplantGeometry BuildImplantGeometry(const Config& c) {
   if (c.String("implant.type") == "mesh") {
     return BuildMeshImplant(MeshImplantParamsFromConfig(c)).geometry;
   }
@@ -73,24 +73,37 @@ void TouchTrochlea(const Model& m, VectorQ& q) {
 
 }  // namespace
 
-void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, SharedParts* shared) {
-  geometry = shared ? *shared->ImplantGeometry(SharedParts::ImplantGeometryKey(c),
-                                               [&] { return BuildImplantGeometry(c); })
+PlacementParams ReadPlacement(const Config& c) {
+  PlacementParams p;
+  p.tibial_slope = c.Number("implant.placement.tibial_slope_deg", -20.0, 20.0) * kDeg;
+  p.tibial_varus = c.Number("implant.placement.tibial_varus_deg", -15.0, 15.0) * kDeg;
+  p.tibial_rotation = c.Number("implant.placement.tibial_rotation_deg", -30.0, 30.0) * kDeg;
+  p.femoral_rotation = c.Number("implant.placement.femoral_rotation_deg", -20.0, 20.0) * kDeg;
+  p.patellar_height_mm = c.Number("implant.placement.patellar_height_mm", -30, 30);
+  p.youngs_modulus_mpa = c.Number("implant.material.youngs_modulus_mpa", 1.0, 1e6);
+  p.poisson_ratio = c.Number("implant.material.poisson_ratio", 0.0, 0.499);
+  p.damping_s_per_m = c.Number("implant.material.damping_s_per_m", 0.0, 1e3);
+  p.friction_coefficient = c.Number("implant.material.friction_coefficient", 0.0, 1.0);
+  p.friction_velocity_m_per_s =
+      c.Number("implant.material.friction_velocity_mm_per_s", 1e-3, 1e3) * 1e-3;
+  return p;
+}
+
+void BuildImplant(const Config& c, const PlacementParams& p, Model& m, ImplantGeometry& geometry,
+                  SharedParts* shared) {
+  geometry = shared ? *shared->Implant(SharedParts::ImplantGeometryKey(c),
+                                       [&] { return BuildImplantGeometry(c); })
                     : BuildImplantGeometry(c);
   // Surgical placement (MODEL.md §6). Tray: internal/external rotation about Y, then
   // varus (+ lowers the medial side, about -X), then posterior slope (+ raises the anterior
   // edge, about +Z). Femoral component: external rotation (+) about -Y.
-  const double slope = c.Number("implant.placement.tibial_slope_deg", -20.0, 20.0) * kDeg;
-  const double varus = c.Number("implant.placement.tibial_varus_deg", -15.0, 15.0) * kDeg;
-  const double tibial_rot = c.Number("implant.placement.tibial_rotation_deg", -30.0, 30.0) * kDeg;
-  const double femoral_rot = c.Number("implant.placement.femoral_rotation_deg", -20.0, 20.0) * kDeg;
-  m.R_TI = ToEigen(RotY(tibial_rot) * RotX(-varus) * RotZ(slope));
+  m.R_TI = ToEigen(RotY(p.tibial_rotation) * RotX(-p.tibial_varus) * RotZ(p.tibial_slope));
   m.p_ToIo_T.setZero();
-  const Eigen::Matrix3d R_FC = ToEigen(RotY(-femoral_rot));
+  const Eigen::Matrix3d R_FC = ToEigen(RotY(-p.femoral_rotation));
 
-  const double e_mpa = c.Number("implant.material.youngs_modulus_mpa", 1.0, 1e6);
-  const double nu = c.Number("implant.material.poisson_ratio", 0.0, 0.499);
-  const double damping = c.Number("implant.material.damping_s_per_m", 0.0, 1e3);
+  const double e_mpa = p.youngs_modulus_mpa;
+  const double nu = p.poisson_ratio;
+  const double damping = p.damping_s_per_m;
   // The polyethylene layer under each contact: the insert for the tibiofemoral pairs, the
   // patellar button for the patellofemoral one.
   ContactMaterial material =
@@ -98,8 +111,8 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
   ContactMaterial button =
       ContactMaterial::FromLayer(e_mpa * 1e6, nu, geometry.patella_thickness_m, damping);
   // Friction of the bearing couple on every articulation (MODEL.md §5.4, docs/contact.md).
-  const double mu = c.Number("implant.material.friction_coefficient", 0.0, 1.0);
-  const double v_eps = c.Number("implant.material.friction_velocity_mm_per_s", 1e-3, 1e3) * 1e-3;
+  const double mu = p.friction_coefficient;
+  const double v_eps = p.friction_velocity_m_per_s;
   for (ContactMaterial* mat : {&material, &button}) {
     mat->friction_coefficient = mu;
     mat->friction_velocity_m_per_s = v_eps;
@@ -130,18 +143,18 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
   insert.inertia_Bcm_B = Eigen::Matrix3d::Identity() * insert.mass_kg * r * r;
 }
 
-VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, const Model& m,
+VectorQ PlaceComponents(const PlacementParams& p, const ImplantGeometry& geometry, const Model& m,
                         double flexion, const VectorQ* extension) {
   VectorQ q = VectorQ::Zero();
   q[kKneeFlexion] = flexion;
-  const PcrReferencePoses poses = PcrImplantReferencePoses(geometry);
+  const ImplantReferencePoses poses = ReferencePosesOf(geometry);
   const Eigen::Vector3d p_IF = poses.p_IoFo_I;
   const Eigen::Vector3d p_TF = m.p_ToIo_T + m.R_TI * p_IF;
   q[kKneeTx] = p_TF.x();
   q[kKneeTy] = p_TF.y();
   q[kKneeTz] = p_TF.z();
   q[kPfTx] = poses.p_FoPo_F.x();
-  q[kPfTy] = poses.p_FoPo_F.y() + c.Number("implant.placement.patellar_height_mm", -30, 30) * kMm;
+  q[kPfTy] = poses.p_FoPo_F.y() + p.patellar_height_mm * kMm;
   q[kPfTz] = poses.p_FoPo_F.z();
 
   const ContactPair& lat = m.contacts[m.ContactIndex(ContactRole::kTibiofemoralLateral)];

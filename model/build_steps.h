@@ -17,7 +17,7 @@
 #include "engine/small_matrix.h"
 #include "engine/workspace.h"
 #include "model/config.h"
-#include "model/implant_pcr.h"
+#include "model/implant_geometry.h"
 #include "model/shared_parts.h"
 
 namespace genu::build {
@@ -68,9 +68,22 @@ void SetBalancedTrunk(const Config& c, Model& m);
 // Reference positions the activity needs from the initial pose: the hip spring's rest point.
 void SetActivityReferences(Model& m);
 
+// The surgical placement and the bearing material (implant.placement.*, implant.material.*),
+// read and range-checked in the first pass with the other keys, so that a problem there is
+// listed with every other one (`genu check`) before any geometry is built.
+struct PlacementParams {
+  double tibial_slope = 0.0, tibial_varus = 0.0, tibial_rotation = 0.0;  // rad
+  double femoral_rotation = 0.0;                                         // rad
+  double patellar_height_mm = 0.0;
+  double youngs_modulus_mpa = 0.0, poisson_ratio = 0.0, damping_s_per_m = 0.0;
+  double friction_coefficient = 0.0, friction_velocity_m_per_s = 0.0;
+};
+PlacementParams ReadPlacement(const Config& c);
+
 // The implant's contact geometry (parametric or meshes, through `shared` when given), its
 // contact pairs and bodies on the model.
-void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, SharedParts* shared);
+void BuildImplant(const Config& c, const PlacementParams& placement, Model& m,
+                  ImplantGeometry& geometry, SharedParts* shared);
 
 // Zero femur height: at the given flexion (rad), with no axial rotation, choose adduction and
 // the superior translation so that both condyles just touch their plateaus. Then zero patella
@@ -84,8 +97,8 @@ void BuildImplant(const Config& c, Model& m, PcrImplantGeometry& geometry, Share
 // with its orbit, so it starts over-flexed (by ~30 deg at 90 deg) and settling turns it back. Deep
 // in flexion the extension pose leaves the patella tens of millimetres from the groove it should
 // sit in.
-VectorQ PlaceComponents(const Config& c, const PcrImplantGeometry& geometry, const Model& m,
-                        double flexion, const VectorQ* extension);
+VectorQ PlaceComponents(const PlacementParams& placement, const ImplantGeometry& geometry,
+                        const Model& m, double flexion, const VectorQ* extension);
 
 // The pose at which the reference-pose strains hold (subject.reference_pose): the placement at
 // full extension (placed = true), whatever the activity's initial flexion, so that a subject's

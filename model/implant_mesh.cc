@@ -125,7 +125,7 @@ MeshImplantParams MeshImplantParamsFromConfig(const Config& c) {
 
 MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
   MeshImplant out;
-  PcrImplantGeometry& g = out.geometry;
+  ImplantGeometry& g = out.geometry;
 
   // Femoral component: frame from the flexion facets, then clouds and the trochlea in F.
   const TriangleMesh femur_G = ReadMesh(p.femur_file, p);
@@ -249,7 +249,7 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
 }
 
 std::string DescribeMeshImplant(const MeshImplant& m) {
-  const PcrImplantGeometry& g = m.geometry;
+  const ImplantGeometry& g = m.geometry;
   std::ostringstream s;
   auto fit = [&](const char* name, const SurfaceFitReport& r, const PolynomialSurface& surface) {
     s << "  " << name << " fit (degree " << surface.degree << "): RMS " << Mm(r.rms_residual_m, 4)

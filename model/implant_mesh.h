@@ -46,7 +46,7 @@
 #include <vector>
 
 #include "model/config.h"
-#include "model/implant_pcr.h"
+#include "model/implant_geometry.h"
 
 namespace genu {
 
@@ -99,7 +99,7 @@ struct ComponentFrame {
 };
 
 struct MeshImplant {
-  PcrImplantGeometry geometry;  // the same contact geometry as the parametric implant's
+  ImplantGeometry geometry;  // the same contact geometry as the parametric implant's
   ComponentFrame femur, insert, patella;
   double lateral_facet_radius_m = 0.0, medial_facet_radius_m = 0.0;  // mean, from the centres
   double femur_mesh_area_m2 = 0.0, patella_mesh_area_m2 = 0.0;

@@ -80,17 +80,18 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     const ReferencePoseSpec reference_pose = ReadReferencePose(c);
     ReadActivity(c, m);
     ReadSolver(c, m);
+    const PlacementParams placement = ReadPlacement(c);
     if (type != "pcr" && type != "mesh") {
       c.Problem("implant.type", "only \"pcr\" and \"mesh\" are implemented");
     }
     // Geometry and placement need valid values: stop here with every problem found so far.
     c.ThrowIfProblems();
-    PcrImplantGeometry geometry;
-    BuildImplant(c, m, geometry, shared);
-    m.q_extension = PlaceComponents(c, geometry, m, 0.0, nullptr);
-    m.q_initial = PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, nullptr);
+    ImplantGeometry geometry;
+    BuildImplant(c, placement, m, geometry, shared);
+    m.q_extension = PlaceComponents(placement, geometry, m, 0.0, nullptr);
+    m.q_initial = PlaceComponents(placement, geometry, m, m.flexion.start_deg * kDeg, nullptr);
     m.q_initial_on_groove =
-        PlaceComponents(c, geometry, m, m.flexion.start_deg * kDeg, &m.q_extension);
+        PlaceComponents(placement, geometry, m, m.flexion.start_deg * kDeg, &m.q_extension);
     m.q_reference = reference_pose.placed ? m.q_extension : reference_pose.q;
     if (m.driver == ActivityDriver::kFlexion && c.String("activity.trunk") == "balanced") {
       SetBalancedTrunk(c, m);

@@ -4,8 +4,8 @@
 
 namespace genu {
 
-SharedParts::Geometry SharedParts::ImplantGeometry(
-    const std::string& key, const std::function<PcrImplantGeometry()>& build) {
+SharedParts::Geometry SharedParts::Implant(const std::string& key,
+                                           const std::function<ImplantGeometry()>& build) {
   std::promise<Geometry> promise;
   std::shared_future<Geometry> future;
   bool mine = false;
@@ -29,7 +29,7 @@ SharedParts::Geometry SharedParts::ImplantGeometry(
   if (mine) {
     // Built outside the lock: other keys proceed, requesters of this key wait on the future.
     try {
-      promise.set_value(std::make_shared<const PcrImplantGeometry>(build()));
+      promise.set_value(std::make_shared<const ImplantGeometry>(build()));
     } catch (...) {
       promise.set_exception(std::current_exception());
     }

@@ -17,7 +17,7 @@
 #include <utility>
 
 #include "model/config.h"
-#include "model/implant_pcr.h"
+#include "model/implant_geometry.h"
 
 namespace genu {
 
@@ -25,9 +25,8 @@ class SharedParts {
  public:
   explicit SharedParts(std::size_t capacity = 16) : capacity_(capacity) {}
 
-  using Geometry = std::shared_ptr<const PcrImplantGeometry>;
-  Geometry ImplantGeometry(const std::string& key,
-                           const std::function<PcrImplantGeometry()>& build);
+  using Geometry = std::shared_ptr<const ImplantGeometry>;
+  Geometry Implant(const std::string& key, const std::function<ImplantGeometry()>& build);
   std::size_t builds() const { return builds_; }  // how many geometries were built
 
   // The key of the implant geometry a configuration describes: every implant.* key but the

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "results/run_file.h"
+#include "tests/cli/command.h"
 #include "tests/shared_data.h"
 #include "tests/short_bend.h"
 
@@ -20,24 +21,10 @@
 
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-// Runs a shell command, capturing stdout and stderr.
-CommandResult Shell(const std::string& command_line) {
-  const std::string command = command_line + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  // A command killed by a signal reads as minus the signal, never as an exit code.
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), out};
-}
-
-CommandResult Genu(const std::string& args) { return Shell(std::string(GENU_BINARY) + " " + args); }
+using genu::test::CommandResult;
+using genu::test::ExpectBadInput;
+using genu::test::Genu;
+using genu::test::Shell;
 
 // `genu outcomes FILE` without its wall-time lines (the one outcome that is a measurement).
 std::string OutcomesWithoutWallTime(const std::string& file) {
@@ -100,18 +87,18 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return path;
 }
 
-void ExpectBadInput(const std::string& args, const std::vector<std::string>& mentions) {
-  const CommandResult r = Genu(args);
-  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
-  for (const std::string& m : mentions) {
-    EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing for " << args << ":\n"
-                                                   << r.output;
-  }
-}
-
 TEST(CliBadInput, MalformedTomlNamesFileAndLine) {
   ExpectBadInput("check " + WriteTemp("malformed.toml", "[implant\nx = 1\n"),
                  {"malformed.toml:1", "malformed TOML"});
+}
+
+// Every problem in one pass: a placement key (read before the geometry is built) and an
+// activity key, each with its value and rule.
+TEST(CliBadInput, CheckListsAWrongSlopeAndAWrongHipMomentTogether) {
+  ExpectBadInput(
+      "check " + WriteTemp("empty_check.toml", "") +
+          " --set implant.placement.tibial_slope_deg=45 --set 'activity.hip_moment=\"bogus\"'",
+      {"implant.placement.tibial_slope_deg = 45", "activity.hip_moment = 'bogus'"});
 }
 
 TEST(CliBadInput, UnknownKeyListsValidKeys) {

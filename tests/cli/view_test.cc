@@ -12,31 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/cli/command.h"
+
 namespace {
 
-struct CommandResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-CommandResult Genu(const std::string& args) {
-  const std::string command = std::string(GENU_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), out};
-}
-
-void ExpectBadInput(const std::string& args, const std::vector<std::string>& mentions) {
-  const CommandResult r = Genu(args);
-  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
-  for (const std::string& m : mentions) {
-    EXPECT_NE(r.output.find(m), std::string::npos) << "'" << m << "' missing for " << args << ":\n"
-                                                   << r.output;
-  }
-}
+using genu::test::CommandResult;
+using genu::test::ExpectBadInput;
+using genu::test::Genu;
 
 // Per process: ctest runs each case as its own process, and they may run at once.
 const std::string kDir = "/tmp/genu_view_test_" + std::to_string(getpid());

@@ -16,12 +16,12 @@ const Eigen::Matrix3d kI = Eigen::Matrix3d::Identity();
 const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
 
 // Built once: the default geometry and its reference poses.
-const PcrImplantGeometry& Default() {
-  static const PcrImplantGeometry g = BuildPcrImplant(PcrImplantParams{});
+const ImplantGeometry& Default() {
+  static const ImplantGeometry g = BuildPcrImplant(PcrImplantParams{});
   return g;
 }
-const PcrReferencePoses& Poses() {
-  static const PcrReferencePoses p = PcrImplantReferencePoses(Default());
+const ImplantReferencePoses& Poses() {
+  static const ImplantReferencePoses p = ReferencePosesOf(Default());
   return p;
 }
 
@@ -46,7 +46,7 @@ ContactResult Patellofemoral(const PointCloud& dome, const PolynomialSurface& tr
 // The patella pose rolled about the trochlear axis by `roll` (rad), slid along its own -X until
 // the dome touches the trochlea, then pressed `press` further: position in F.
 Eigen::Vector3d PatellaOnGroove(const Eigen::Matrix3d& R_FP, double roll, double press) {
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   const Eigen::Vector3d axis = g.trochlea.p_BoSo_B;
   const Eigen::Vector3d start =
       axis + Eigen::AngleAxisd(-roll, Eigen::Vector3d::UnitZ()) * (Poses().p_FoPo_F - axis);
@@ -70,7 +70,7 @@ Eigen::Vector3d PatellaOnGroove(const Eigen::Matrix3d& R_FP, double roll, double
 }
 
 TEST(ImplantPcr, LowAndDwellPointsByHand) {
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   // Low point: c_d + R_d (0, -1), c_d = (R_d - R_p)(sin θ_t, cos θ_t) = 20 mm (sin 15°, cos 15°).
   const double x = 20.0 * std::sin(15 * kDeg), y = 20.0 * std::cos(15 * kDeg) - 40.0;
   EXPECT_NEAR(g.lateral_low_point_F.x() / kMm, x, 1e-12);  // 5.1764 mm
@@ -94,7 +94,7 @@ TEST(ImplantPcr, LowAndDwellPointsByHand) {
 }
 
 TEST(ImplantPcr, AreaWeightsSumToTheAnalyticAreaOfTheSampledPatches) {
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   // Condyle: sum over the two arcs of R_c Δφ (2Ψ (R - R_c) + 2 R_c sin Ψ), Ψ = 30°.
   const double Rc = 25.0, psi = 30 * kDeg;
   auto arc = [&](double R, double dphi_deg) {
@@ -115,7 +115,7 @@ TEST(ImplantPcr, AreaWeightsSumToTheAnalyticAreaOfTheSampledPatches) {
 }
 
 TEST(ImplantPcr, FitResidualsAreWithinTheirTolerances) {
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   EXPECT_LT(g.plateau_lateral_fit.rms_residual_m, 0.05 * kMm);
   EXPECT_LT(g.plateau_medial_fit.rms_residual_m, 0.05 * kMm);
   EXPECT_LT(g.trochlea_fit.rms_residual_m, 0.05 * kMm);
@@ -128,8 +128,8 @@ TEST(ImplantPcr, FitResidualsAreWithinTheirTolerances) {
 }
 
 TEST(ImplantPcr, ReferencePosesPutTheComponentsInTouch) {
-  const PcrImplantGeometry& g = Default();
-  const PcrReferencePoses& r = Poses();
+  const ImplantGeometry& g = Default();
+  const ImplantReferencePoses& r = Poses();
   // Femur origin over the insert: x = dwell - low = 2 - 5.176 mm; y = 10 + 20.68 mm.
   EXPECT_NEAR(r.p_IoFo_I.x() / kMm, 2.0 - 20.0 * std::sin(15 * kDeg), 1e-9);
   EXPECT_NEAR(r.p_IoFo_I.y() / kMm, 10.0 + 40.0 - 20.0 * std::cos(15 * kDeg), 0.01);
@@ -154,8 +154,8 @@ TEST(ImplantPcr, ReferencePosesPutTheComponentsInTouch) {
 }
 
 // The default geometry with half the default cloud spacings, built once.
-const PcrImplantGeometry& HalfSpacing() {
-  static const PcrImplantGeometry g = [] {
+const ImplantGeometry& HalfSpacing() {
+  static const ImplantGeometry g = [] {
     PcrImplantParams p;
     p.femur.point_spacing_mm /= 2;
     p.patella.point_spacing_mm /= 2;
@@ -166,14 +166,14 @@ const PcrImplantGeometry& HalfSpacing() {
 
 // |F(default spacing) - F(half spacing)| / F(half spacing) for a force evaluated on a geometry.
 double RelativeChangeOnHalvingTheSpacing(
-    const std::function<double(const PcrImplantGeometry&)>& force) {
+    const std::function<double(const ImplantGeometry&)>& force) {
   const double coarse = force(Default()), fine = force(HalfSpacing());
   EXPECT_GT(fine, 0.0);
   return std::abs(coarse - fine) / fine;
 }
 
 TEST(ImplantPcr, HalvingTheCondyleSpacingChangesTheForceByLessThanTwoPercent) {
-  const PcrReferencePoses& r = Poses();
+  const ImplantReferencePoses& r = Poses();
   // Light (10 N) and heavy (about 1 kN per condyle) loads at extension, and at 90° flexion
   // on the posterior arc (origin R_p + thickness above the plateau, low point then at x = 0).
   for (double depth_mm : {0.012, 0.12}) {
@@ -194,7 +194,7 @@ TEST(ImplantPcr, HalvingTheCondyleSpacingChangesTheForceByLessThanTwoPercent) {
 }
 
 TEST(ImplantPcr, HalvingTheDomeSpacingChangesTheForceByLessThanTwoPercent) {
-  const PcrReferencePoses& r = Poses();
+  const ImplantReferencePoses& r = Poses();
   // 15 N and 1.35 kN on the flange.
   for (double depth_mm : {0.02, 0.2}) {
     const double change = RelativeChangeOnHalvingTheSpacing([&](const auto& g) {
@@ -211,7 +211,7 @@ TEST(ImplantPcr, PatellaStaysOnTheTrochleaFromExtensionTo130Degrees) {
   // flexing with the knee is the deepest it can go round the groove), then slide it along its
   // own -X until the dome touches: it must find the groove, with the contact inside the hull
   // and in the sulcus, all the way from extension to 130°.
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   for (double flexion_deg = 0.0; flexion_deg <= 130.0; flexion_deg += 10.0) {
     const Eigen::Matrix3d R =
         Eigen::AngleAxisd(-flexion_deg * kDeg, Eigen::Vector3d::UnitZ()).matrix();
@@ -227,7 +227,7 @@ TEST(ImplantPcr, PatellaStaysOnTheTrochleaFromExtensionTo130Degrees) {
 TEST(ImplantPcr, BroadPhaseNeverDropsAPointInContact) {
   // Random poses about the reference ones (flexion 0..130°, small rotations, ±1 mm): the
   // kernel with its broad phase and without it find the same points and forces.
-  const PcrImplantGeometry& g = Default();
+  const ImplantGeometry& g = Default();
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), flex(0.0, 130.0);
   auto compare = [](const PointCloud& cloud, const PolynomialSurface& surface,

@@ -47,7 +47,7 @@ const ImportedBundle& Bundle(const std::string& name) {
 
 TEST(GrandChallengeJw, FitResidualsAreWithinTheirTolerances) {
   REQUIRE_JW();
-  const PcrImplantGeometry& g = Jw().implant.geometry;
+  const ImplantGeometry& g = Jw().implant.geometry;
   // The tolerances the imported implant.toml states (insert 0.05 / 0.25 mm, trochlea 0.1 / 0.5).
   EXPECT_LT(g.plateau_lateral_fit.rms_residual_m, 0.05 * kMm);
   EXPECT_LT(g.plateau_medial_fit.rms_residual_m, 0.05 * kMm);
