@@ -11,7 +11,7 @@ function(genu_fuzz_target name)
 endfunction()
 
 genu_fuzz_target(fuzz_config LIBS genu_model)
-genu_fuzz_target(fuzz_specs LIBS genu_calibrate)
+genu_fuzz_target(fuzz_specs LIBS genu_calibrate genu_sweep)
 genu_fuzz_target(fuzz_stl LIBS genu_model)
 genu_fuzz_target(fuzz_trial_table LIBS genu_model)
 genu_fuzz_target(fuzz_picked_points LIBS genu_import)
