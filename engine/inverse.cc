@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "engine/kinematics.h"
+#include "engine/units.h"
 #include "engine/wrapping.h"
 
 namespace genu {
@@ -18,7 +19,6 @@ namespace {
 
 using Vec2 = Eigen::Vector2d;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // The +Z component of a x b for vectors of the plane.
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -258,13 +258,13 @@ using In = SagittalInverseInput;
     NAME, UNITS, DESC, [](const In& in) { return (SCALE) * (EXPR); }, \
         [](In& in, double v) { EXPR = v / (SCALE); }, false           \
   }
-#define GENU_SAGITTAL_ANGLE(NAME, DESC, LINE)                                     \
-  SagittalChannel {                                                               \
-    NAME, "deg", DESC,                                                            \
-        [](const In& in) {                                                        \
-          return kDeg * std::atan2(in.LINE.direction.y(), in.LINE.direction.x()); \
-        },                                                                        \
-        nullptr, false                                                            \
+#define GENU_SAGITTAL_ANGLE(NAME, DESC, LINE)                                           \
+  SagittalChannel {                                                                     \
+    NAME, "deg", DESC,                                                                  \
+        [](const In& in) {                                                              \
+          return kDegPerRad * std::atan2(in.LINE.direction.y(), in.LINE.direction.x()); \
+        },                                                                              \
+        nullptr, false                                                                  \
   }
 #define GENU_SAGITTAL_LINE(PREFIX, LINE, WHAT)                                              \
   GENU_SAGITTAL(PREFIX "_x_mm", "mm", WHAT ": a point on its line of action, ground X",     \

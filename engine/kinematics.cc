@@ -1,12 +1,10 @@
 #include "engine/kinematics.h"
+#include "engine/units.h"
 
 #include <numbers>
 
 namespace genu {
 namespace {
-
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 Eigen::Vector3d Vee(const Eigen::Matrix3d& A) {
   // The vector of the skew-symmetric part of A.

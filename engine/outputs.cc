@@ -15,11 +15,11 @@
 #include "engine/inverse.h"
 #include "engine/kinematics.h"
 #include "engine/simulate.h"
+#include "engine/units.h"
 
 namespace genu {
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 using ChannelVisitor = std::function<void(const std::string& name, const char* units,
@@ -28,7 +28,7 @@ using ChannelVisitor = std::function<void(const std::string& name, const char* u
 // Axial rotation (deg) from the condylar AP positions: + when the lateral condyle is more
 // posterior than the medial one (tibial internal rotation relative to the femur).
 double AxialRotationDeg(double lap_m, double map_m, double lat_z_m, double med_z_m) {
-  return std::atan2(map_m - lap_m, lat_z_m - med_z_m) * kDeg;
+  return std::atan2(map_m - lap_m, lat_z_m - med_z_m) * kDegPerRad;
 }
 
 // Visits every channel; with ws == nullptr the values are NaN (declaration only).
@@ -53,14 +53,14 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
   out("activity_pct", "%", "activity progress (time over duration)",
       val([&](const Workspace& w) { return 100.0 * w.time_s / m.flexion.duration_s; }));
   out("flexion_deg", "deg", "knee flexion (Grood-Suntay, femur relative to tibia)",
-      val([](const Workspace& w) { return w.q[kKneeFlexion] * kDeg; }));
+      val([](const Workspace& w) { return w.q[kKneeFlexion] * kDegPerRad; }));
   out("flexion_desired_deg", "deg", "desired knee flexion of the activity",
       val([&](const Workspace& w) { return DesiredFlexion(m, w.time_s).flexion_deg; }));
   out("varus_deg", "deg", "knee varus (+) / valgus (-) of the femur relative to the tibia",
-      val([](const Workspace& w) { return -w.q[kKneeAdduction] * kDeg; }));
+      val([](const Workspace& w) { return -w.q[kKneeAdduction] * kDegPerRad; }));
   out("internal_rotation_deg", "deg",
       "internal (+) rotation of the femur relative to the tibia about the tibial axis",
-      val([](const Workspace& w) { return w.q[kKneeRotation] * kDeg; }));
+      val([](const Workspace& w) { return w.q[kKneeRotation] * kDegPerRad; }));
 
   // Femoral component relative to the insert, and the condylar low points (LAP, MAP).
   for (int axis = 0; axis < 3; ++axis) {
@@ -87,11 +87,11 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
 
   // Patellar kinematics relative to the femoral component.
   out("patella_flexion_deg", "deg", "patellar flexion relative to the femur",
-      val([](const Workspace& w) { return w.q[kPfFlexion] * kDeg; }));
+      val([](const Workspace& w) { return w.q[kPfFlexion] * kDegPerRad; }));
   out("patella_tilt_deg", "deg", "patellar tilt relative to the femur",
-      val([](const Workspace& w) { return w.q[kPfTilt] * kDeg; }));
+      val([](const Workspace& w) { return w.q[kPfTilt] * kDegPerRad; }));
   out("patella_spin_deg", "deg", "patellar spin relative to the femur",
-      val([](const Workspace& w) { return w.q[kPfSpin] * kDeg; }));
+      val([](const Workspace& w) { return w.q[kPfSpin] * kDegPerRad; }));
   out("patella_ap_mm", "mm", "patellar origin AP in the femur frame",
       val([](const Workspace& w) { return 1e3 * w.q[kPfTx]; }));
   out("patella_si_mm", "mm", "patellar origin SI in the femur frame",
@@ -167,7 +167,7 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
     if (m.muscles[i].wrap_cylinder >= 0) {
       out("muscle_" + n + "_wrap_deg", "deg",
           n + " angle wrapped on its cylinder (0: straight line, not wrapping)",
-          val([&](const Workspace& w) { return w.fibre_wrap_angle_rad[i] * kDeg; }));
+          val([&](const Workspace& w) { return w.fibre_wrap_angle_rad[i] * kDegPerRad; }));
     }
   }
   out("quadriceps_force_N", "N", "total quadriceps force F_Q from the controller",

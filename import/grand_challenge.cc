@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/units.h"
 #include "import/picked_points.h"
 #include "infra/quoting.h"
 #include "model/config.h"
@@ -16,8 +17,6 @@
 namespace genu {
 namespace {
 
-constexpr double kMm = 1e-3;
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kReferenceHeight_m = 1.70;  // data/subjects/reference.toml
 // Winter 2009 (Biomechanics and Motor Control of Human Movement, table 4.1) segment lengths as
 // fractions of height, as the reference subject uses them (docs/reference_subject.md).
@@ -32,7 +31,8 @@ std::string Num(double v, int decimals = 2) {
 }
 
 std::string Mm3(const Eigen::Vector3d& v_m) {
-  return "[" + Num(v_m.x() / kMm) + ", " + Num(v_m.y() / kMm) + ", " + Num(v_m.z() / kMm) + "]";
+  return "[" + Num(v_m.x() / kMetresPerMm) + ", " + Num(v_m.y() / kMetresPerMm) + ", " +
+         Num(v_m.z() / kMetresPerMm) + "]";
 }
 
 std::string Require(const std::filesystem::path& path) {
@@ -208,7 +208,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   // attachments, scaled) is 50 mm long; bisection on the height (the length grows with it).
   const Config reference = Config::Defaults();
   auto ref_mm = [&](const std::string& key) -> Eigen::Vector3d {
-    return reference.Vector3(key) * kMm * scale;
+    return reference.Vector3(key) * kMetresPerMm * scale;
   };
   const ImplantReferencePoses extension = Poses(out.implant, 0.02);
   out.p_ToFo_T = extension.p_IoFo_I;  // T = I at neutral placement
@@ -230,8 +230,8 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   }
   const double patella_si_m = 0.5 * (lo + hi);
   out.patellar_ligament_length_m = ligament_length(patella_si_m, &out.p_FoPo_F);
-  out.implant_toml =
-      ImplantToml(dir, written_dir, patella_si_m / kMm, 1e3 * options.patellar_ligament_length_m);
+  out.implant_toml = ImplantToml(dir, written_dir, patella_si_m / kMetresPerMm,
+                                 1e3 * options.patellar_ligament_length_m);
 
   // Anatomical checks at the reference pose (rotations identity at full extension).
   for (const ImportedBundle& b : out.bundles) {
@@ -324,16 +324,16 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   }
   // The extensors' wrap cylinder about JW's trochlear axis, 2 mm outside the groove floor (as the
   // reference subject's 25 mm cylinder about the PCR's 23 mm groove).
-  const double groove_m = g.trochlea.Height(-30.0 * kDeg, 0.0);
+  const double groove_m = g.trochlea.Height(-30.0 * kRadPerDeg, 0.0);
   s << "\n# Extensor wrap cylinder: about JW's trochlear chart axis, radius = the groove floor at "
        "-30 deg ("
-    << Num(groove_m / kMm, 1) << " mm) + 2 mm.\n";
+    << Num(groove_m / kMetresPerMm, 1) << " mm) + 2 mm.\n";
   for (const std::string& w : reference.Children("subject.wrapping")) {
     const std::string p = "subject.wrapping." + w;
     s << "[" << p << "]\nenabled = " << reference.Text(p + ".enabled")
       << "\ngroup = " << reference.Text(p + ".group") << "\nbody = " << reference.Text(p + ".body")
       << "\ncenter_mm = " << Mm3(g.trochlea.p_BoSo_B)
-      << "\nradius_mm = " << Num(groove_m / kMm + 2.0, 1) << "\n";
+      << "\nradius_mm = " << Num(groove_m / kMetresPerMm + 2.0, 1) << "\n";
   }
   out.subject_toml = s.str();
 
@@ -358,13 +358,13 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   r << "genu import-grand-challenge report for " << dir << "\n";
   r << "implant (mm, genu axes):\n" << DescribeMeshImplant(out.implant);
   const Eigen::Vector3d n = out.implant.insert.R_GX.col(1);
-  r << "  tray plane normal " << Num(std::acos(std::min(1.0, n.y())) / kDeg, 3)
+  r << "  tray plane normal " << Num(std::acos(std::min(1.0, n.y())) / kRadPerDeg, 3)
     << " deg from the CT's Y axis; condyle axis "
-    << Num(std::acos(std::min(1.0, out.implant.femur.R_GX(2, 2))) / kDeg, 3)
+    << Num(std::acos(std::min(1.0, out.implant.femur.R_GX(2, 2))) / kRadPerDeg, 3)
     << " deg from its Z axis\n";
   r << "reference pose: femur origin in the tibia " << Mm3(out.p_ToFo_T) << " mm, patella origin "
     << "in the femur " << Mm3(out.p_FoPo_F) << " mm, patellar ligament "
-    << Num(out.patellar_ligament_length_m / kMm, 1) << " mm\n";
+    << Num(out.patellar_ligament_length_m / kMetresPerMm, 1) << " mm\n";
   r << "ligament bundles from landmarks (origin, insertion in their bodies, mm; length at the "
        "reference pose):\n";
   for (const ImportedBundle& b : out.bundles) {
@@ -375,7 +375,7 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
                                     ? b.insertion
                                     : Eigen::Vector3d(out.p_ToFo_T + b.insertion);
     r << "  " << b.name << " (" << b.landmark << "): " << Mm3(b.origin) << " -> "
-      << Mm3(b.insertion) << ", " << Num((i_T - o_T).norm() / kMm, 1) << " mm\n";
+      << Mm3(b.insertion) << ", " << Num((i_T - o_T).norm() / kMetresPerMm, 1) << " mm\n";
   }
   r << "landmarks not used (no MODEL.md 5.1 default): aALS, pALS, PFL, mMcap, lMcap, mLcap, "
        "lLcap; wrapping landmark files\n";

@@ -23,7 +23,6 @@ namespace fs = std::filesystem;
 using osim_detail::GroodSuntayAngles;
 using osim_detail::ImplantFit;
 using osim_detail::Importer;
-using osim_detail::kRadToDeg;
 using osim_detail::Num;
 using osim_detail::Pose;
 using osim_detail::Vec;
@@ -82,7 +81,7 @@ OsimImport ImportOsim(const std::string& osim_path, const OsimImportOptions& opt
   fit.component[kTibia] = Pose{Eigen::Matrix3d::Identity(), implant.insert.p_GoXo_G};
   fit.component[kInsert] = pose(implant.insert);
   const Eigen::Vector3d tray = GroodSuntayAngles(implant.insert.R_GX);  // (slope, -varus, rotation)
-  auto deg = [](double rad) { return std::abs(rad) < 1e-12 ? 0.0 : rad * kRadToDeg; };
+  auto deg = [](double rad) { return std::abs(rad) < 1e-12 ? 0.0 : rad * kDegPerRad; };
   fit.slope_deg = deg(tray[0]);
   fit.varus_deg = -deg(tray[1]);
   fit.rotation_deg = deg(tray[2]);
@@ -94,7 +93,7 @@ OsimImport ImportOsim(const std::string& osim_path, const OsimImportOptions& opt
   const std::pair<const char*, int> bodies[] = {
       {"femur", kFemur}, {"tibia", kTibia}, {"patella", kPatella}};
   for (const auto& [name, b] : bodies) {
-    const double angle = Eigen::AngleAxisd(component[b].R).angle() * kRadToDeg;
+    const double angle = Eigen::AngleAxisd(component[b].R).angle() * kDegPerRad;
     r << "  " << name << ": origin " << Vec(component[b].p, 1e3) << " mm, rotated " << Num(angle)
       << " deg\n";
   }

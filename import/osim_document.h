@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "engine/units.h"
+
 namespace genu::osim_detail {
 
 using tinyxml2::XMLElement;
-
-inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // A rigid transform X_AB: frame B's orientation and origin in frame A.
 struct Pose {

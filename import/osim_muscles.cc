@@ -157,7 +157,7 @@ void Importer::Muscles() {
     }
     const Pose X_bw = X_frame_[gb->second].Inverse() * it->second.second;
     const Eigen::Vector3d axis = X_bw.R.col(2);
-    const double tilt_deg = std::acos(std::min(1.0, std::abs(axis.z()))) * kRadToDeg;
+    const double tilt_deg = std::acos(std::min(1.0, std::abs(axis.z()))) * kDegPerRad;
     if (tilt_deg > 1.0) {
       Unsupported("wrap object " + chosen + ": axis " + Num(tilt_deg) + " deg from the " +
                   BodyName(gb->second) + " Z axis; genu's cylinder runs along Z");

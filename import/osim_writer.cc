@@ -89,9 +89,9 @@ void Importer::WriteTexts() {
   s << "\n# The .osim default pose in genu's coordinates (docs/frames.md): the slack lengths "
        "hold there.\n";
   s << "[subject.reference_pose]\nsource = \"given\"\n";
-  s << "knee_angles_deg = " << Vec(q.segment<3>(kKneeFlexion), kRadToDeg) << "\n";
+  s << "knee_angles_deg = " << Vec(q.segment<3>(kKneeFlexion), kDegPerRad) << "\n";
   s << "knee_translation_mm = " << Vec(q.segment<3>(kKneeTx), 1e3) << "\n";
-  s << "pf_angles_deg = " << Vec(q.segment<3>(kPfFlexion), kRadToDeg) << "\n";
+  s << "pf_angles_deg = " << Vec(q.segment<3>(kPfFlexion), kDegPerRad) << "\n";
   s << "pf_translation_mm = " << Vec(q.segment<3>(kPfTx), 1e3) << "\n";
   s << "\n# Ligaments: Blankevoort1991Ligament bundles. stiffness = linear_stiffness / "
        "slack_length;\n"
@@ -167,9 +167,9 @@ void Importer::WriteTexts() {
   r << "model " << out_.model_name << ": " << skeleton_.body_order().size() << " bodies, "
     << joints_seen_.size() << " joints, total mass " << Num(total_mass_kg_) << " kg\n";
   r << "default pose in genu coordinates: knee flexion/adduction/rotation "
-    << Vec(q.segment<3>(kKneeFlexion), kRadToDeg) << " deg, femur origin in tibia "
+    << Vec(q.segment<3>(kKneeFlexion), kDegPerRad) << " deg, femur origin in tibia "
     << Vec(q.segment<3>(kKneeTx), 1e3) << " mm; patella "
-    << Vec(q.segment<3>(kPfFlexion), kRadToDeg) << " deg, " << Vec(q.segment<3>(kPfTx), 1e3)
+    << Vec(q.segment<3>(kPfFlexion), kDegPerRad) << " deg, " << Vec(q.segment<3>(kPfTx), 1e3)
     << " mm\n";
   r << "ligament bundles imported: " << out_.ligaments.size() << "\n";
   for (const OsimBundle& b : out_.ligaments) {

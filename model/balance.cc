@@ -8,11 +8,10 @@
 
 #include "engine/kinematics.h"
 #include "engine/small_matrix.h"
+#include "engine/units.h"
 
 namespace genu {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 // Body poses at q (double), as Eigen quantities.
 struct Poses {

@@ -303,13 +303,13 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
   tm.trunk_flexion_deg = CubicSpline(time, trunk);
 
   // Foot pivots: the heel at the ground origin, then the forefoot from the switch on.
-  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMm;
-  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMm;
+  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMetresPerMm;
+  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMetresPerMm;
   const double pivot_switch = c.Number("activity.foot.pivot_switch_s");
   tm.pivot_switch_s = pivot_switch > start ? pivot_switch - start : 1e300;
   if (pivot_switch > end) tm.pivot_switch_s = 1e300;
   {
-    const double heel_rad = -tm.foot_heel_rise_deg(std::min(pivot_switch, end)) * kDeg;
+    const double heel_rad = -tm.foot_heel_rise_deg(std::min(pivot_switch, end)) * kRadPerDeg;
     const Eigen::Matrix3d R_NFoot = ToEigen(RotZ(heel_rad));
     const Eigen::Vector3d p_NoFoot_N = m.p_NoGround_N - R_NFoot * tm.p_FootoHeel_Foot;
     tm.p_NoForefoot_N = p_NoFoot_N + R_NFoot * tm.p_FootoForefoot_Foot;
@@ -388,7 +388,7 @@ void SetBalancedTrunk(const Config& c, Model& m) {
   VectorQ q = m.q_initial;
   for (int i = 0; i < n; ++i) {
     flexion[i] = lo + (hi - lo) * i / (n - 1);
-    q[kKneeFlexion] = flexion[i] * kDeg;
+    q[kKneeFlexion] = flexion[i] * kRadPerDeg;
     const double neutral = KneeNeutralCentreOfMass(m, q);
     const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
     const TrunkBalance balance = SolveBalancedTrunk(m, q, target);
@@ -459,9 +459,9 @@ void ReadMusclesAndController(const Config& c, Model& m) {
   m.posture.ankle = posture("activity.ankle_moment");
   // The contralateral hip (MODEL.md §5.5): an ML spring and damper on the hip centre.
   m.hip_spring.stiffness_N_per_m =
-      c.Number("activity.hip_spring.stiffness_n_per_mm", 0.0, 1e4) / kMm;
+      c.Number("activity.hip_spring.stiffness_n_per_mm", 0.0, 1e4) / kMetresPerMm;
   m.hip_spring.damping_N_s_per_m =
-      c.Number("activity.hip_spring.damping_n_s_per_mm", 0.0, 1e3) / kMm;
+      c.Number("activity.hip_spring.damping_n_s_per_mm", 0.0, 1e3) / kMetresPerMm;
 }
 
 }  // namespace build

@@ -75,10 +75,10 @@ void TouchTrochlea(const Model& m, VectorQ& q) {
 
 PlacementParams ReadPlacement(const Config& c) {
   PlacementParams p;
-  p.tibial_slope = c.Number("implant.placement.tibial_slope_deg", -20.0, 20.0) * kDeg;
-  p.tibial_varus = c.Number("implant.placement.tibial_varus_deg", -15.0, 15.0) * kDeg;
-  p.tibial_rotation = c.Number("implant.placement.tibial_rotation_deg", -30.0, 30.0) * kDeg;
-  p.femoral_rotation = c.Number("implant.placement.femoral_rotation_deg", -20.0, 20.0) * kDeg;
+  p.tibial_slope = c.Number("implant.placement.tibial_slope_deg", -20.0, 20.0) * kRadPerDeg;
+  p.tibial_varus = c.Number("implant.placement.tibial_varus_deg", -15.0, 15.0) * kRadPerDeg;
+  p.tibial_rotation = c.Number("implant.placement.tibial_rotation_deg", -30.0, 30.0) * kRadPerDeg;
+  p.femoral_rotation = c.Number("implant.placement.femoral_rotation_deg", -20.0, 20.0) * kRadPerDeg;
   p.patellar_height_mm = c.Number("implant.placement.patellar_height_mm", -30, 30);
   p.youngs_modulus_mpa = c.Number("implant.material.youngs_modulus_mpa", 1.0, 1e6);
   p.poisson_ratio = c.Number("implant.material.poisson_ratio", 0.0, 0.499);
@@ -154,7 +154,7 @@ VectorQ PlaceComponents(const PlacementParams& p, const ImplantGeometry& geometr
   q[kKneeTy] = p_TF.y();
   q[kKneeTz] = p_TF.z();
   q[kPfTx] = poses.p_FoPo_F.x();
-  q[kPfTy] = poses.p_FoPo_F.y() + p.patellar_height_mm * kMm;
+  q[kPfTy] = poses.p_FoPo_F.y() + p.patellar_height_mm * kMetresPerMm;
   q[kPfTz] = poses.p_FoPo_F.z();
 
   const ContactPair& lat = m.contacts[m.ContactIndex(ContactRole::kTibiofemoralLateral)];
@@ -195,7 +195,7 @@ VectorQ PlaceComponents(const PlacementParams& p, const ImplantGeometry& geometr
   // longer longer than at extension, then bisection within that step. The length is not
   // monotonic in phi everywhere (the dome meets the trochlea's edges), hence the scan. Where it
   // never gets that short, the step of the smallest difference.
-  const double step = kDeg, span = std::abs(flexion);
+  const double step = kRadPerDeg, span = std::abs(flexion);
   const int steps = static_cast<int>(std::ceil(span / step));
   double best_phi = 0.0, best_gap = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= steps; ++k) {

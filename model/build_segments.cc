@@ -13,13 +13,13 @@ void ReadSegments(const Config& c, Model& m) {
     const std::string p = std::string("subject.segments.") + BodyName(b);
     BodyInertia& body = m.bodies[b];
     body.mass_kg = m.body_mass_kg * c.Number(p + ".mass_fraction", 0.0, 1.0);
-    body.p_BoBcm_B = c.Vector3(p + ".com_mm") * kMm;
-    const Eigen::Vector3d k = c.Vector3(p + ".gyration_radii_mm") * kMm;
+    body.p_BoBcm_B = c.Vector3(p + ".com_mm") * kMetresPerMm;
+    const Eigen::Vector3d k = c.Vector3(p + ".gyration_radii_mm") * kMetresPerMm;
     body.inertia_Bcm_B = (body.mass_kg * k.cwiseProduct(k)).asDiagonal();
   }
-  m.p_FoHip_F = c.Vector3("subject.landmarks.hip_center_femur_mm") * kMm;
-  m.p_ToAnkle_T = c.Vector3("subject.landmarks.ankle_center_tibia_mm") * kMm;
-  m.p_FootoGround_Foot = c.Vector3("subject.landmarks.foot_ground_point_foot_mm") * kMm;
+  m.p_FoHip_F = c.Vector3("subject.landmarks.hip_center_femur_mm") * kMetresPerMm;
+  m.p_ToAnkle_T = c.Vector3("subject.landmarks.ankle_center_tibia_mm") * kMetresPerMm;
+  m.p_FootoGround_Foot = c.Vector3("subject.landmarks.foot_ground_point_foot_mm") * kMetresPerMm;
   m.p_NoGround_N.setZero();  // ground origin at the foot-ground point
 }
 

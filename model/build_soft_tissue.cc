@@ -24,9 +24,10 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     const std::string p = "subject.ligaments." + name;
     LigamentBundle lig;
     lig.name = name;
-    lig.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
-    lig.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
-    lig.law.stiffness_N_per_m = c.Number(p + ".stiffness_n_per_mm", 0.0, 1e5) / kMm;
+    lig.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMetresPerMm};
+    lig.insertion = {ParseBody(c, p + ".insertion_body"),
+                     c.Vector3(p + ".insertion_mm") * kMetresPerMm};
+    lig.law.stiffness_N_per_m = c.Number(p + ".stiffness_n_per_mm", 0.0, 1e5) / kMetresPerMm;
     lig.law.reference_strain = c.Number(p + ".e1_strain", 1e-4, 0.5);
     lig.law.damping_s = c.Number(p + ".damping_s", 0.0, 1.0);
     // The reference-pose strain is turned into a slack length once the pose is known.
@@ -38,8 +39,9 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     MuscleFibre f;
     f.name = name;
     f.group = ParseMuscleGroup(c, p + ".group");
-    f.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMm};
-    f.insertion = {ParseBody(c, p + ".insertion_body"), c.Vector3(p + ".insertion_mm") * kMm};
+    f.origin = {ParseBody(c, p + ".origin_body"), c.Vector3(p + ".origin_mm") * kMetresPerMm};
+    f.insertion = {ParseBody(c, p + ".insertion_body"),
+                   c.Vector3(p + ".insertion_mm") * kMetresPerMm};
     f.share = c.Number(p + ".share", 0.0, 1.0);
     m.muscles.push_back(f);
   }
@@ -50,8 +52,8 @@ void ReadSoftTissue(const Config& c, const std::string& implant_type, Model& m) 
     WrapCylinder cyl;
     cyl.name = name;
     cyl.body = ParseBody(c, p + ".body");
-    cyl.p_BoC_B = c.Vector3(p + ".center_mm") * kMm;
-    cyl.radius_m = c.Number(p + ".radius_mm", 1.0, 200.0) * kMm;
+    cyl.p_BoC_B = c.Vector3(p + ".center_mm") * kMetresPerMm;
+    cyl.radius_m = c.Number(p + ".radius_mm", 1.0, 200.0) * kMetresPerMm;
     const MuscleGroup g = ParseMuscleGroup(c, p + ".group");
     m.wrap_cylinders.push_back(cyl);
     for (MuscleFibre& f : m.muscles) {
@@ -72,10 +74,10 @@ ReferencePoseSpec ReadReferencePose(const Config& c) {
   const Eigen::Vector3d knee_mm = c.Vector3(p + ".knee_translation_mm");
   const Eigen::Vector3d pf_deg = c.Vector3(p + ".pf_angles_deg");
   const Eigen::Vector3d pf_mm = c.Vector3(p + ".pf_translation_mm");
-  spec.q.segment<3>(kKneeFlexion) = knee_deg * kDeg;
-  spec.q.segment<3>(kKneeTx) = knee_mm * kMm;
-  spec.q.segment<3>(kPfFlexion) = pf_deg * kDeg;
-  spec.q.segment<3>(kPfTx) = pf_mm * kMm;
+  spec.q.segment<3>(kKneeFlexion) = knee_deg * kRadPerDeg;
+  spec.q.segment<3>(kKneeTx) = knee_mm * kMetresPerMm;
+  spec.q.segment<3>(kPfFlexion) = pf_deg * kRadPerDeg;
+  spec.q.segment<3>(kPfTx) = pf_mm * kMetresPerMm;
   return spec;
 }
 

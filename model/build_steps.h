@@ -15,6 +15,7 @@
 
 #include "engine/model.h"
 #include "engine/small_matrix.h"
+#include "engine/units.h"
 #include "engine/workspace.h"
 #include "model/config.h"
 #include "model/implant_geometry.h"
@@ -22,8 +23,6 @@
 
 namespace genu::build {
 
-inline constexpr double kMm = 1e-3;
-inline constexpr double kDeg = std::numbers::pi / 180.0;
 inline constexpr double kStandardGravity = 9.81;  // m/s^2, as in MODEL.md's body weight
 
 // Parsers shared by the steps; each reports a bad value through c.Problem and returns a

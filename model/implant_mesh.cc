@@ -130,29 +130,31 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
   // Femoral component: frame from the flexion facets, then clouds and the trochlea in F.
   const TriangleMesh femur_G = ReadMesh(p.femur_file, p);
   out.femur_mesh_area_m2 = femur_G.TotalArea();
-  const double spacing = p.femur_spacing_mm * kMm;
+  const double spacing = p.femur_spacing_mm * kMetresPerMm;
   std::vector<Sample> fine_G = SubTriangleSamples(femur_G, 0.5 * spacing);
   OrientNormals(fine_G, -Eigen::Vector3d::UnitY());  // outward: the surface faces distally
   out.femur = FemoralFrame(p, fine_G, out);
   const Eigen::Matrix3d R_FG = out.femur.R_GX.transpose();
   std::vector<Sample> condyles[2];  // lateral, medial; in F
   std::vector<double> tu, tv, th;   // trochlea chart samples
-  const Eigen::Vector3d axis_F(p.trochlea_axis_ap_mm * kMm, p.trochlea_axis_si_mm * kMm, 0.0);
+  const Eigen::Vector3d axis_F(p.trochlea_axis_ap_mm * kMetresPerMm,
+                               p.trochlea_axis_si_mm * kMetresPerMm, 0.0);
   PolynomialSurface chart;
   chart.chart = PolynomialSurface::Chart::kCylindrical;
   for (const Sample& s : fine_G) {
     const Sample f{R_FG * (s.p - out.femur.p_GoXo_G), R_FG * s.normal, s.area};
     const double phi = PosteriorAngle(f.p.x(), f.p.y());
-    if (phi >= p.arc_start_deg * kDeg && phi <= p.arc_end_deg * kDeg) {
+    if (phi >= p.arc_start_deg * kRadPerDeg && phi <= p.arc_end_deg * kRadPerDeg) {
       condyles[f.p.z() > 0.0 ? 0 : 1].push_back(f);
     }
     const Eigen::Vector3d uvh = chart.Chart_S(f.p - axis_F);
-    if (uvh.x() < p.trochlea_angle_start_deg * kDeg || uvh.x() > p.trochlea_angle_end_deg * kDeg ||
-        std::abs(uvh.y()) > p.trochlea_half_width_mm * kMm) {
+    if (uvh.x() < p.trochlea_angle_start_deg * kRadPerDeg ||
+        uvh.x() > p.trochlea_angle_end_deg * kRadPerDeg ||
+        std::abs(uvh.y()) > p.trochlea_half_width_mm * kMetresPerMm) {
       continue;
     }
     const Eigen::Vector3d e_r(std::cos(uvh.x()), std::sin(uvh.x()), 0.0);
-    if (f.normal.dot(e_r) < std::cos(p.trochlea_max_slope_deg * kDeg)) continue;
+    if (f.normal.dot(e_r) < std::cos(p.trochlea_max_slope_deg * kRadPerDeg)) continue;
     tu.push_back(uvh.x());
     tv.push_back(uvh.y());
     th.push_back(uvh.z());
@@ -189,8 +191,8 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
   g.trochlea = MakeSurface(PolynomialSurface::Chart::kCylindrical, axis_F, tu, tv, th,
                            p.trochlea_fit_degree, trochlea_hull, p.femur_file, &g.trochlea_fit);
   CheckFit({&p.femur_file, "trochlea", "implant.trochlea.fit_tolerance_mm",
-            "implant.trochlea.fit_max_residual_mm", p.trochlea_fit_tolerance_mm * kMm,
-            p.trochlea_fit_max_residual_mm * kMm},
+            "implant.trochlea.fit_max_residual_mm", p.trochlea_fit_tolerance_mm * kMetresPerMm,
+            p.trochlea_fit_max_residual_mm * kMetresPerMm},
            g.trochlea_fit, p.trochlea_fit_degree, "implant.trochlea.fit_degree");
 
   // Insert: the tray plane and the plateaus' lowest vertices give I; then the fits in I.
@@ -221,7 +223,7 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
   g.plateau_medial =
       Plateau(medial_I, p, p.medial_file, "medial", &g.plateau_medial_fit, &g.medial_dwell_point_I);
   g.insert_thickness_m = 0.5 * (g.lateral_dwell_point_I.y() + g.medial_dwell_point_I.y());
-  if (!(g.insert_thickness_m > 0.5 * kMm)) {
+  if (!(g.insert_thickness_m > 0.5 * kMetresPerMm)) {
     Refuse(p.base_file.empty() ? p.lateral_file : p.base_file,
            "the plateaus' dwell points lie " + Mm(g.insert_thickness_m) +
                " above the tray plane; they must lie above it (check the base mesh or "
@@ -233,18 +235,19 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
   out.patella_mesh_area_m2 = button_G.TotalArea();
   out.patella = PatellarFrame(button_G, p.patella_file);
   const TriangleMesh button_P = Transformed(button_G, out.patella);
-  g.patella_dome = BinnedCloud(SubTriangleSamples(button_P, 0.5 * p.patella_spacing_mm * kMm),
-                               p.patella_spacing_mm * kMm);
+  g.patella_dome =
+      BinnedCloud(SubTriangleSamples(button_P, 0.5 * p.patella_spacing_mm * kMetresPerMm),
+                  p.patella_spacing_mm * kMetresPerMm);
   g.patella_dome.SortIntoBlocks();
   g.patella_dome_area_m2 = g.patella_dome.TotalArea_m2();
   double apex = 0.0;
   for (int i = 0; i < g.patella_dome.size(); ++i) apex = std::min(apex, g.patella_dome.x[i]);
   g.patella_thickness_m = -apex;
-  if (!(g.patella_thickness_m > 0.5 * kMm)) {
+  if (!(g.patella_thickness_m > 0.5 * kMetresPerMm)) {
     Refuse(p.patella_file, "the dome rises only " + Mm(g.patella_thickness_m) +
                                " above its rim; expected a button");
   }
-  g.patella_reference_si_m = p.patella_reference_si_mm * kMm;
+  g.patella_reference_si_m = p.patella_reference_si_mm * kMetresPerMm;
   return out;
 }
 
@@ -259,7 +262,8 @@ std::string DescribeMeshImplant(const MeshImplant& m) {
   auto vec = [](const Eigen::Vector3d& v) {
     std::ostringstream o;
     o.precision(2);
-    o << std::fixed << "(" << v.x() / kMm << ", " << v.y() / kMm << ", " << v.z() / kMm << ") mm";
+    o << std::fixed << "(" << v.x() / kMetresPerMm << ", " << v.y() / kMetresPerMm << ", "
+      << v.z() / kMetresPerMm << ") mm";
     return o.str();
   };
   fit("lateral plateau", g.plateau_lateral_fit, g.plateau_lateral);

@@ -8,13 +8,11 @@
 #include <limits>
 #include <sstream>
 
+#include "engine/units.h"
 #include "model/surface_fit.h"
 
 namespace genu {
 namespace {
-
-constexpr double kMm = 1e-3;
-constexpr double kDeg = M_PI / 180.0;
 
 // One (key, member) binding per parameter: the single list that both the config reader and
 // PcrImplantParamKeys() walk.
@@ -101,7 +99,7 @@ std::vector<IntegerKey> IntegerKeys() {
 std::string Mm(double v_m) {
   std::ostringstream s;
   s.precision(4);
-  s << v_m / kMm << " mm";
+  s << v_m / kMetresPerMm << " mm";
   return s.str();
 }
 
@@ -115,12 +113,13 @@ struct CrestArc {
 };
 
 PointCloud BuildCondyle(const PcrFemurParams& f, double z_c, double* area_m2) {
-  const double Rd = f.distal_radius_mm * kMm, Rp = f.posterior_radius_mm * kMm;
-  const double Rc = f.coronal_radius_mm * kMm, tt = f.transition_angle_deg * kDeg;
-  const double psi_max = f.coronal_half_angle_deg * kDeg, spacing = f.point_spacing_mm * kMm;
+  const double Rd = f.distal_radius_mm * kMetresPerMm, Rp = f.posterior_radius_mm * kMetresPerMm;
+  const double Rc = f.coronal_radius_mm * kMetresPerMm, tt = f.transition_angle_deg * kRadPerDeg;
+  const double psi_max = f.coronal_half_angle_deg * kRadPerDeg,
+               spacing = f.point_spacing_mm * kMetresPerMm;
   const Eigen::Vector2d c_d = (Rd - Rp) * Eigen::Vector2d(std::sin(tt), std::cos(tt));
-  const CrestArc arcs[2] = {{c_d, Rd, f.arc_start_deg * kDeg, tt},
-                            {Eigen::Vector2d::Zero(), Rp, tt, f.arc_end_deg * kDeg}};
+  const CrestArc arcs[2] = {{c_d, Rd, f.arc_start_deg * kRadPerDeg, tt},
+                            {Eigen::Vector2d::Zero(), Rp, tt, f.arc_end_deg * kRadPerDeg}};
   const int n_psi = std::max(1, static_cast<int>(std::ceil(2.0 * psi_max * Rc / spacing)));
   const double d_psi = 2.0 * psi_max / n_psi;
   PointCloud cloud;
@@ -181,9 +180,10 @@ PolynomialSurface FitSurface(PolynomialSurface::Chart chart, const Eigen::Vector
 PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParams& pl,
                                const std::string& side, double z_c, const PcrFemurParams& femur,
                                SurfaceFitReport* report) {
-  const double R_is = pl.sagittal_radius_mm * kMm, R_ic = pl.coronal_radius_mm * kMm;
-  const double a = 0.5 * pl.ap_length_mm * kMm, b = 0.5 * pl.ml_width_mm * kMm;
-  const double u_c = (pl.center_ap_mm - pl.dwell_ap_mm) * kMm;
+  const double R_is = pl.sagittal_radius_mm * kMetresPerMm,
+               R_ic = pl.coronal_radius_mm * kMetresPerMm;
+  const double a = 0.5 * pl.ap_length_mm * kMetresPerMm, b = 0.5 * pl.ml_width_mm * kMetresPerMm;
+  const double u_c = (pl.center_ap_mm - pl.dwell_ap_mm) * kMetresPerMm;
   const std::string key = "implant.insert." + side + ".";
   if (b >= R_ic) {
     Refuse(key + "ml_width_mm / 2 = " + Mm(b) + " must be below " + key +
@@ -214,12 +214,13 @@ PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParam
     const double rho = R_is - (R_ic - std::sqrt(R_ic * R_ic - dz * dz));
     return R_is - std::sqrt(rho * rho - dx * dx);
   };
-  const Eigen::Vector3d p_IoSo_I(pl.dwell_ap_mm * kMm, ins.thickness_mm * kMm, z_c);
+  const Eigen::Vector3d p_IoSo_I(pl.dwell_ap_mm * kMetresPerMm, ins.thickness_mm * kMetresPerMm,
+                                 z_c);
   PolynomialSurface s = FitSurface(PolynomialSurface::Chart::kCartesian, p_IoSo_I, hull,
                                    ins.fit_degree, dish, 61, 61, report);
-  if (report->rms_residual_m > ins.fit_tolerance_mm * kMm) {
+  if (report->rms_residual_m > ins.fit_tolerance_mm * kMetresPerMm) {
     Refuse("the " + side + " plateau fit's RMS residual " + Mm(report->rms_residual_m) +
-           " exceeds implant.insert.fit_tolerance_mm = " + Mm(ins.fit_tolerance_mm * kMm) +
+           " exceeds implant.insert.fit_tolerance_mm = " + Mm(ins.fit_tolerance_mm * kMetresPerMm) +
            "; raise implant.insert.fit_degree or flatten " + key + "sagittal_radius_mm / " + key +
            "coronal_radius_mm");
   }
@@ -227,10 +228,11 @@ PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParam
 }
 
 PolynomialSurface BuildTrochlea(const PcrTrochleaParams& t, SurfaceFitReport* report) {
-  const double R_t = t.sulcus_radius_mm * kMm, R_g = t.groove_coronal_radius_mm * kMm;
-  const double tau = t.flange_angle_deg * kDeg, w = t.half_width_mm * kMm;
-  const double th0 = t.angle_start_deg * kDeg, th1 = t.angle_end_deg * kDeg;
-  if (th1 + tau >= 80.0 * kDeg) {
+  const double R_t = t.sulcus_radius_mm * kMetresPerMm,
+               R_g = t.groove_coronal_radius_mm * kMetresPerMm;
+  const double tau = t.flange_angle_deg * kRadPerDeg, w = t.half_width_mm * kMetresPerMm;
+  const double th0 = t.angle_start_deg * kRadPerDeg, th1 = t.angle_end_deg * kRadPerDeg;
+  if (th1 + tau >= 80.0 * kRadPerDeg) {
     Refuse(
         "implant.trochlea.angle_end_deg + flange_angle_deg must stay below 80 deg (the flange "
         "radius grows as 1/cos)");
@@ -246,12 +248,12 @@ PolynomialSurface BuildTrochlea(const PcrTrochleaParams& t, SurfaceFitReport* re
     const double sulcus = theta <= -tau ? R_t : R_t / std::cos(theta + tau);
     return sulcus + z * z / (2.0 * R_g);
   };
-  const Eigen::Vector3d p_FoSo_F(t.axis_ap_mm * kMm, t.axis_si_mm * kMm, 0.0);
+  const Eigen::Vector3d p_FoSo_F(t.axis_ap_mm * kMetresPerMm, t.axis_si_mm * kMetresPerMm, 0.0);
   PolynomialSurface s = FitSurface(PolynomialSurface::Chart::kCylindrical, p_FoSo_F, hull,
                                    t.fit_degree, groove, 161, 21, report);
-  if (report->rms_residual_m > t.fit_tolerance_mm * kMm) {
+  if (report->rms_residual_m > t.fit_tolerance_mm * kMetresPerMm) {
     Refuse("the trochlea fit's RMS residual " + Mm(report->rms_residual_m) +
-           " exceeds implant.trochlea.fit_tolerance_mm = " + Mm(t.fit_tolerance_mm * kMm) +
+           " exceeds implant.trochlea.fit_tolerance_mm = " + Mm(t.fit_tolerance_mm * kMetresPerMm) +
            "; raise implant.trochlea.fit_degree or narrow implant.trochlea.angle_start_deg / "
            "angle_end_deg");
   }
@@ -262,19 +264,19 @@ PolynomialSurface BuildTrochlea(const PcrTrochleaParams& t, SurfaceFitReport* re
 // Patellar dome
 
 PointCloud BuildDome(const PcrPatellaParams& p, double* area_m2) {
-  const double R = p.dome_radius_mm * kMm, half_base = 0.5 * p.diameter_mm * kMm;
-  const double spacing = p.point_spacing_mm * kMm;
+  const double R = p.dome_radius_mm * kMetresPerMm, half_base = 0.5 * p.diameter_mm * kMetresPerMm;
+  const double spacing = p.point_spacing_mm * kMetresPerMm;
   if (half_base >= R) {
     Refuse("implant.patella.diameter_mm / 2 must be below implant.patella.dome_radius_mm");
   }
   const double alpha_max = std::asin(half_base / R);
   const double cap_height = R - std::sqrt(R * R - half_base * half_base);
-  if (cap_height > p.thickness_mm * kMm) {
-    Refuse("implant.patella.thickness_mm = " + Mm(p.thickness_mm * kMm) +
+  if (cap_height > p.thickness_mm * kMetresPerMm) {
+    Refuse("implant.patella.thickness_mm = " + Mm(p.thickness_mm * kMetresPerMm) +
            " is below the dome's cap height " + Mm(cap_height) +
            " (from dome_radius_mm and diameter_mm)");
   }
-  const Eigen::Vector3d center(-p.thickness_mm * kMm + R, 0.0, 0.0);
+  const Eigen::Vector3d center(-p.thickness_mm * kMetresPerMm + R, 0.0, 0.0);
   const int n_rings = std::max(1, static_cast<int>(std::ceil(R * alpha_max / spacing)));
   const double d_alpha = alpha_max / n_rings;
   PointCloud cloud;
@@ -332,24 +334,24 @@ ImplantGeometry BuildPcrImplant(const PcrImplantParams& params) {
   if (f.transition_angle_deg >= f.arc_end_deg) {
     Refuse("implant.femur.transition_angle_deg must lie below implant.femur.arc_end_deg");
   }
-  const double psi = f.coronal_half_angle_deg * kDeg;
+  const double psi = f.coronal_half_angle_deg * kRadPerDeg;
   if (f.posterior_radius_mm - f.coronal_radius_mm * (1.0 - std::cos(psi)) <= 0.0) {
     Refuse(
         "implant.femur.coronal_half_angle_deg is too wide for coronal_radius_mm and "
         "posterior_radius_mm (the condyle surface folds over)");
   }
-  const double half_sep = 0.5 * f.condylar_separation_mm * kMm;
+  const double half_sep = 0.5 * f.condylar_separation_mm * kMetresPerMm;
   ImplantGeometry g;
   g.femur_lateral = BuildCondyle(f, +half_sep, &g.femur_condyle_area_m2);
   g.femur_medial = BuildCondyle(f, -half_sep, &g.femur_condyle_area_m2);
-  const double Rd = f.distal_radius_mm * kMm, Rp = f.posterior_radius_mm * kMm;
-  const double tt = f.transition_angle_deg * kDeg;
+  const double Rd = f.distal_radius_mm * kMetresPerMm, Rp = f.posterior_radius_mm * kMetresPerMm;
+  const double tt = f.transition_angle_deg * kRadPerDeg;
   const Eigen::Vector2d low((Rd - Rp) * std::sin(tt), (Rd - Rp) * std::cos(tt) - Rd);
   g.lateral_low_point_F = Eigen::Vector3d(low.x(), low.y(), +half_sep);
   g.medial_low_point_F = Eigen::Vector3d(low.x(), low.y(), -half_sep);
 
   const PcrInsertParams& ins = params.insert;
-  g.insert_thickness_m = ins.thickness_mm * kMm;
+  g.insert_thickness_m = ins.thickness_mm * kMetresPerMm;
   g.plateau_lateral =
       BuildPlateau(ins, ins.lateral, "lateral", +half_sep, f, &g.plateau_lateral_fit);
   g.plateau_medial = BuildPlateau(ins, ins.medial, "medial", -half_sep, f, &g.plateau_medial_fit);
@@ -358,8 +360,8 @@ ImplantGeometry BuildPcrImplant(const PcrImplantParams& params) {
 
   g.trochlea = BuildTrochlea(params.trochlea, &g.trochlea_fit);
   g.patella_dome = BuildDome(params.patella, &g.patella_dome_area_m2);
-  g.patella_thickness_m = params.patella.thickness_mm * kMm;
-  g.patella_reference_si_m = params.patella.reference_si_mm * kMm;
+  g.patella_thickness_m = params.patella.thickness_mm * kMetresPerMm;
+  g.patella_reference_si_m = params.patella.reference_si_mm * kMetresPerMm;
   return g;
 }
 

@@ -16,7 +16,7 @@ namespace genu::mesh_detail {
 std::string Mm(double v_m, int precision) {
   std::ostringstream s;
   s.precision(precision);
-  s << std::fixed << v_m / kMm << " mm";
+  s << std::fixed << v_m / kMetresPerMm << " mm";
   return s.str();
 }
 
@@ -39,7 +39,7 @@ TriangleMesh ReadMesh(const MeshFileKey& file, const MeshImplantParams& p) {
     hi = hi.cwiseMax(c);
   }
   const double extent = (hi - lo).maxCoeff();
-  constexpr double kMinExtent = 5.0 * kMm, kMaxExtent = 300.0 * kMm;
+  constexpr double kMinExtent = 5.0 * kMetresPerMm, kMaxExtent = 300.0 * kMetresPerMm;
   if (extent < kMinExtent || extent > kMaxExtent) {
     std::string hint;
     for (const char* unit : {"mm", "cm", "m", "in"}) {
@@ -168,7 +168,7 @@ ComponentFrame FemoralFrame(const MeshImplantParams& p, const std::vector<Sample
     for (const Sample& s : samples_G) {
       if ((s.p.z() > z_mid) != (side == 0)) continue;
       const double phi = PosteriorAngle(s.normal.x(), s.normal.y());
-      if (phi < p.facet_start_deg * kDeg || phi > p.facet_end_deg * kDeg) continue;
+      if (phi < p.facet_start_deg * kRadPerDeg || phi > p.facet_end_deg * kRadPerDeg) continue;
       if (std::abs(s.normal.z()) > 0.5) continue;
       facet.push_back(s);
       z_sum += s.area * s.p.z();
@@ -177,7 +177,7 @@ ComponentFrame FemoralFrame(const MeshImplantParams& p, const std::vector<Sample
     Eigen::Vector2d c;
     double r = 0.0;
     const char* name = side == 0 ? "lateral" : "medial";
-    if (!FitFacetCenter(facet, &c, &r) || r < 5 * kMm || r > 100 * kMm) {
+    if (!FitFacetCenter(facet, &c, &r) || r < 5 * kMetresPerMm || r > 100 * kMetresPerMm) {
       Refuse(p.femur_file, std::string("the posterior facet of the ") + name + " condyle (" +
                                std::to_string(facet.size()) +
                                " samples with normals between implant.femur.facet_start_deg and "
@@ -287,7 +287,7 @@ PolynomialSurface Plateau(const TriangleMesh& mesh_I, const MeshImplantParams& p
   // The articulating dish: the triangles within fit_height of the lowest vertex (the flat rims
   // and the eminence the dish runs into are left out).
   TriangleMesh dish;
-  const double top = low.y() + p.insert_fit_height_mm * kMm;
+  const double top = low.y() + p.insert_fit_height_mm * kMetresPerMm;
   for (int t = 0; t < mesh_I.num_triangles(); ++t) {
     if (mesh_I.corner(t, 0).y() > top || mesh_I.corner(t, 1).y() > top ||
         mesh_I.corner(t, 2).y() > top) {
@@ -305,7 +305,7 @@ PolynomialSurface Plateau(const TriangleMesh& mesh_I, const MeshImplantParams& p
     hv.push_back(c.z() - low.z());
   }
   const ConvexHull hull = HullOf(hu, hv, file);
-  for (const Sample& s : SubTriangleSamples(dish, 0.5 * kMm)) {
+  for (const Sample& s : SubTriangleSamples(dish, 0.5 * kMetresPerMm)) {
     us.push_back(s.p.x() - low.x());
     vs.push_back(s.p.z() - low.z());
     hs.push_back(s.p.y() - low.y());
@@ -318,12 +318,12 @@ PolynomialSurface Plateau(const TriangleMesh& mesh_I, const MeshImplantParams& p
   PolynomialSurface s = MakeSurface(PolynomialSurface::Chart::kCartesian, low, us, vs, hs,
                                     p.insert_fit_degree, hull, file, report);
   CheckFit({&file, side + " plateau", "implant.insert.fit_tolerance_mm",
-            "implant.insert.fit_max_residual_mm", p.insert_fit_tolerance_mm * kMm,
-            p.insert_fit_max_residual_mm * kMm},
+            "implant.insert.fit_max_residual_mm", p.insert_fit_tolerance_mm * kMetresPerMm,
+            p.insert_fit_max_residual_mm * kMetresPerMm},
            *report, p.insert_fit_degree, "implant.insert.fit_degree");
   // The dwell point: the fitted surface's lowest point over the hull (0.1 mm grid).
   double best = std::numeric_limits<double>::infinity();
-  const double step = 0.1 * kMm;
+  const double step = 0.1 * kMetresPerMm;
   for (double u = hull.u_min; u <= hull.u_max; u += step) {
     for (double v = hull.v_min; v <= hull.v_max; v += step) {
       if (!hull.Contains(u, v)) continue;
@@ -347,7 +347,7 @@ void TrayPlane(const TriangleMesh& base_G, const MeshFileKey& file, Eigen::Vecto
   for (int t = 0; t < base_G.num_triangles(); ++t) {
     Eigen::Vector3d a = base_G.AreaVector(t);
     const double area = a.norm();
-    if (!(area > 0.0) || std::abs(a.y()) < std::cos(10 * kDeg) * area) continue;
+    if (!(area > 0.0) || std::abs(a.y()) < std::cos(10 * kRadPerDeg) * area) continue;
     if (a.y() > 0.0) a = -a;
     const Eigen::Vector3d c = (base_G.corner(t, 0) + base_G.corner(t, 1) + base_G.corner(t, 2)) / 3;
     faces.push_back({a, c});
@@ -356,7 +356,7 @@ void TrayPlane(const TriangleMesh& base_G, const MeshFileKey& file, Eigen::Vecto
   Eigen::Vector3d sum = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
   double area = 0.0;
   for (const Face& f : faces) {
-    if (f.centroid.y() > lowest + 0.5 * kMm) continue;
+    if (f.centroid.y() > lowest + 0.5 * kMetresPerMm) continue;
     sum += f.area_down;
     weighted += f.area_down.norm() * f.centroid;
     area += f.area_down.norm();
@@ -419,8 +419,8 @@ ComponentFrame PatellarFrame(const TriangleMesh& mesh_G, const MeshFileKey& file
 void KeepOutermost(std::vector<double>& u, std::vector<double>& v, std::vector<double>& h) {
   std::map<std::pair<long, long>, double> outer;
   auto cell = [&](size_t i) {
-    return std::make_pair(static_cast<long>(std::floor(u[i] / kDeg)),
-                          static_cast<long>(std::floor(v[i] / kMm)));
+    return std::make_pair(static_cast<long>(std::floor(u[i] / kRadPerDeg)),
+                          static_cast<long>(std::floor(v[i] / kMetresPerMm)));
   };
   for (size_t i = 0; i < u.size(); ++i) {
     auto [it, inserted] = outer.emplace(cell(i), h[i]);
@@ -428,7 +428,7 @@ void KeepOutermost(std::vector<double>& u, std::vector<double>& v, std::vector<d
   }
   size_t n = 0;
   for (size_t i = 0; i < u.size(); ++i) {
-    if (h[i] < outer.at(cell(i)) - 0.5 * kMm) continue;
+    if (h[i] < outer.at(cell(i)) - 0.5 * kMetresPerMm) continue;
     u[n] = u[i];
     v[n] = v[i];
     h[n] = h[i];

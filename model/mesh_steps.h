@@ -12,14 +12,11 @@
 #include "engine/contact.h"
 #include "engine/convex_hull.h"
 #include "engine/polynomial_surface.h"
+#include "engine/units.h"
 #include "model/implant_mesh.h"
 #include "model/stl.h"
 
 namespace genu::mesh_detail {
-
-inline constexpr double kMm = 1e-3;
-
-inline constexpr double kDeg = M_PI / 180.0;
 
 std::string Mm(double v_m, int precision = 3);
 

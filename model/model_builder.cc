@@ -26,7 +26,7 @@ void ReadSolver(const Config& c, Model& m) {
   s.settle = c.Bool("solver.settle");
   s.settle_force_tolerance_N = c.Number("solver.settle_force_tolerance_n", 1e-6, 1e3);
   s.settle_moment_tolerance_N_m = c.Number("solver.settle_moment_tolerance_n_m", 1e-6, 1e2);
-  s.max_penetration_m = c.Number("solver.guards.max_penetration_mm", 0.01, 100.0) * kMm;
+  s.max_penetration_m = c.Number("solver.guards.max_penetration_mm", 0.01, 100.0) * kMetresPerMm;
   s.max_flexion_error_deg = c.Number("solver.guards.max_flexion_error_deg", 0.1, 180.0);
   s.max_wall_time_s = c.Number("solver.guards.max_wall_time_s", 0.1, 1e6);
 }
@@ -89,9 +89,10 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     ImplantGeometry geometry;
     BuildImplant(c, placement, m, geometry, shared);
     m.q_extension = PlaceComponents(placement, geometry, m, 0.0, nullptr);
-    m.q_initial = PlaceComponents(placement, geometry, m, m.flexion.start_deg * kDeg, nullptr);
+    m.q_initial =
+        PlaceComponents(placement, geometry, m, m.flexion.start_deg * kRadPerDeg, nullptr);
     m.q_initial_on_groove =
-        PlaceComponents(placement, geometry, m, m.flexion.start_deg * kDeg, &m.q_extension);
+        PlaceComponents(placement, geometry, m, m.flexion.start_deg * kRadPerDeg, &m.q_extension);
     m.q_reference = reference_pose.placed ? m.q_extension : reference_pose.q;
     if (m.driver == ActivityDriver::kFlexion && c.String("activity.trunk") == "balanced") {
       SetBalancedTrunk(c, m);

@@ -12,13 +12,12 @@
 #include <stdexcept>
 
 #include "engine/kinematics.h"
+#include "engine/units.h"
 #include "model/config.h"
 #include "model/model_builder.h"
 
 namespace genu {
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 void WriteStl(const std::filesystem::path& path, const std::vector<Triangle>& tris,
               const std::string& name) {
@@ -144,16 +143,16 @@ VectorQ CoordinatesAtSample(const RunRecord& run, const Model& model, size_t i) 
     return c->values[i];
   };
   VectorQ q;
-  q[kKneeFlexion] = channel("flexion_deg") * kDeg;
-  q[kKneeAdduction] = -channel("varus_deg") * kDeg;
-  q[kKneeRotation] = channel("internal_rotation_deg") * kDeg;
+  q[kKneeFlexion] = channel("flexion_deg") * kRadPerDeg;
+  q[kKneeAdduction] = -channel("varus_deg") * kRadPerDeg;
+  q[kKneeRotation] = channel("internal_rotation_deg") * kRadPerDeg;
   const Eigen::Vector3d p_IF(channel("femur_ap_mm"), channel("femur_si_mm"),
                              channel("femur_ml_mm"));
   const Eigen::Vector3d p_TF = model.p_ToIo_T + model.R_TI * (1e-3 * p_IF);
   q.segment<3>(kKneeTx) = p_TF;
-  q[kPfFlexion] = channel("patella_flexion_deg") * kDeg;
-  q[kPfTilt] = channel("patella_tilt_deg") * kDeg;
-  q[kPfSpin] = channel("patella_spin_deg") * kDeg;
+  q[kPfFlexion] = channel("patella_flexion_deg") * kRadPerDeg;
+  q[kPfTilt] = channel("patella_tilt_deg") * kRadPerDeg;
+  q[kPfSpin] = channel("patella_spin_deg") * kRadPerDeg;
   q[kPfTx] = 1e-3 * channel("patella_ap_mm");
   q[kPfTy] = 1e-3 * channel("patella_si_mm");
   q[kPfTz] = 1e-3 * channel("patella_ml_shift_mm");
