@@ -1,5 +1,6 @@
 // `genu config [CONFIG.toml] [--set ...]` prints the resolved configuration;
 // `genu check CONFIG.toml [--set ...]` validates it (building the model) and runs nothing.
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/run_config.h"
 #include "engine/ground_reaction.h"
+#include "model/embedded.h"
 #include "model/implant_mesh.h"
 #include "model/model_builder.h"
 
@@ -48,6 +50,81 @@ std::string UnitOf(const std::string& key) {
     }
   }
   return best;
+}
+
+// The trailing comment on `path`'s line in the file that set it (embedded or on disk): the key's
+// meaning and sign convention as the data files state them; "" when there is none.
+std::string CommentOf(const std::string& path, const std::string& source) {
+  std::string text;
+  if (Config::IsEmbeddedSource(source)) {
+    text = std::string(EmbeddedFileText(source));
+  } else {
+    std::ifstream in(source);
+    std::stringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  std::istringstream lines(text);
+  std::string line, table;
+  while (std::getline(lines, line)) {
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (line[first] == '[') {
+      table = line.substr(first + 1, line.find(']') - first - 1);
+      continue;
+    }
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    std::string key = line.substr(first, eq - first);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if ((table.empty() ? key : table + "." + key) != path) continue;
+    const size_t hash = line.find(" #", eq);
+    if (hash == std::string::npos) return "";
+    const size_t start = line.find_first_not_of(" #", hash);
+    return start == std::string::npos ? "" : line.substr(start);
+  }
+  return "";
+}
+
+// `genu config --explain KEY`: the key's value and where it was set, its unit (from its name),
+// the range the model builder checks (recorded while building the model from this
+// configuration) and its meaning and sign convention (the data file's comment on it).
+int Explain(const ConfigOptions& o, const std::string& key) {
+  Config config;
+  try {
+    config = o.Resolve();
+    config.ThrowIfProblems();
+  } catch (const std::exception& e) {
+    PrintBadInput("config", e);
+    return kExitBadInput;
+  }
+  if (!config.Has(key)) {
+    PrintBadInput("config",
+                  ConfigError("--explain " + key + ": no such key (genu config lists every key)"));
+    return kExitBadInput;
+  }
+  Config::Ranges ranges;
+  config.RecordRanges(&ranges);
+  try {
+    BuildModel(config);
+  } catch (const std::exception&) {
+    // The ranges read before the problem are recorded; the key's own value is shown below.
+  }
+  config.RecordRanges(nullptr);
+  const ConfigEntry& entry = config.entries().at(key);
+  const std::string unit = UnitOf(key);
+  std::cout << key << "\n  value    " << config.Text(key) << "  (set by " << entry.source
+            << ")\n  unit     " << (unit.empty() ? "none stated in the name" : unit) << "\n";
+  const auto range = ranges.find(key);
+  if (range != ranges.end()) {
+    std::cout << "  range    [" << range->second.first << ", " << range->second.second
+              << "] (checked when the model is built)\n";
+  } else {
+    std::cout << "  range    no numeric range is checked for it by this configuration's model\n";
+  }
+  const std::string meaning = CommentOf(key, entry.source);
+  if (!meaning.empty()) std::cout << "  meaning  " << meaning << "\n";
+  return kExitOk;
 }
 
 int PrintConfig(const ConfigOptions& o) {
@@ -118,7 +195,15 @@ void RegisterConfigCommands(CLI::App& app) {
       "--set): every key with its unit, and the source of every value that differs from the "
       "defaults");
   config_options->Add(config, /*file_required=*/false);
-  config->callback([config_options] { SetExitCode(PrintConfig(*config_options)); });
+  auto explain = std::make_shared<std::string>();
+  config->add_option("--explain", *explain,
+                     "Explain one key instead: its value and source, its unit, the range the "
+                     "model checks and its meaning and sign, e.g. --explain "
+                     "implant.placement.femoral_rotation_deg");
+  config->callback([config_options, explain] {
+    SetExitCode(explain->empty() ? PrintConfig(*config_options)
+                                 : Explain(*config_options, *explain));
+  });
 
   auto check_options = std::make_shared<ConfigOptions>();
   CLI::App* check = app.add_subcommand(

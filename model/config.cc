@@ -547,6 +547,7 @@ double Config::Number(std::string_view path) const {
 }
 
 double Config::Number(std::string_view path, double min, double max) const {
+  if (ranges_) (*ranges_)[std::string(path)] = {min, max};
   const double v = Number(path);
   if (v < min || v > max) {
     std::ostringstream rule;

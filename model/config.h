@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -77,6 +78,12 @@ class Config {
   void ThrowIfProblems() const;                   // and clears them: they travel in the exception
   const std::vector<std::string>& problems() const { return problems_; }
 
+  // The ranges Number(path, min, max) checks, recorded into `ranges` while it is set (`genu
+  // config --explain`: the rule of a key is where its value is read, and building a model
+  // reads them all). One thread only; nullptr stops recording.
+  using Ranges = std::map<std::string, std::pair<double, double>, std::less<>>;
+  void RecordRanges(Ranges* ranges) const { ranges_ = ranges; }
+
   // Names of the direct children of a table, e.g. Children("subject.ligaments").
   std::vector<std::string> Children(std::string_view prefix) const;
   const std::map<std::string, ConfigEntry, std::less<>>& entries() const { return entries_; }
@@ -102,6 +109,7 @@ class Config {
   bool collecting_ = false;
   bool setting_ = false;  // merging a Set() assignment, not a file
   mutable std::vector<std::string> problems_;
+  mutable Ranges* ranges_ = nullptr;
 };
 
 }  // namespace genu

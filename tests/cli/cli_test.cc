@@ -101,6 +101,24 @@ TEST(CliBadInput, CheckListsAWrongSlopeAndAWrongHipMomentTogether) {
       {"implant.placement.tibial_slope_deg = 45", "activity.hip_moment = 'bogus'"});
 }
 
+// One key explained: its value and source, its unit, the range the builder checks and the sign
+// convention its data file states.
+TEST(Cli, ConfigExplainsAKeysUnitRangeAndSign) {
+  const CommandResult r = Genu("config --explain implant.placement.femoral_rotation_deg");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* s : {"value    0  (set by data/implants/pcr.toml)", "unit     deg",
+                        "range    [-20, 20]", "+ = external"}) {
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << " missing from:\n" << r.output;
+  }
+  // The range follows the builder's check, whatever the key's value.
+  const CommandResult m =
+      Genu("config --explain subject.body_mass_kg --set subject.body_mass_kg=70");
+  EXPECT_NE(m.output.find("value    70  (set by --set)"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("range    [20, 300]"), std::string::npos) << m.output;
+  ExpectBadInput("config --explain implant.placement.nope",
+                 {"--explain implant.placement.nope", "no such key"});
+}
+
 TEST(CliBadInput, UnknownKeyListsValidKeys) {
   ExpectBadInput("check " + WriteTemp("unknown.toml", "[implant.femur]\ndistal_radius = 40\n"),
                  {"unknown key implant.femur.distal_radius", "distal_radius_mm"});
