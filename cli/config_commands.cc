@@ -86,18 +86,24 @@ std::string CommentOf(const std::string& path, const std::string& source) {
   return "";
 }
 
-// `genu config --explain KEY`: the key's value and where it was set, its unit (from its name),
-// the range the model builder checks (recorded while building the model from this
-// configuration) and its meaning and sign convention (the data file's comment on it).
-int Explain(const ConfigOptions& o, const std::string& key) {
-  Config config;
+// The resolved configuration for `genu config`; false (its problems printed) when it has any.
+bool ResolveForConfig(const ConfigOptions& o, Config& config) {
   try {
     config = o.Resolve();
     config.ThrowIfProblems();
   } catch (const std::exception& e) {
     PrintBadInput("config", e);
-    return kExitBadInput;
+    return false;
   }
+  return true;
+}
+
+// `genu config --explain KEY`: the key's value and where it was set, its unit (from its name),
+// the range the model builder checks (recorded while building the model from this
+// configuration) and its meaning and sign convention (the data file's comment on it).
+int Explain(const ConfigOptions& o, const std::string& key) {
+  Config config;
+  if (!ResolveForConfig(o, config)) return kExitBadInput;
   if (!config.Has(key)) {
     PrintBadInput("config",
                   ConfigError("--explain " + key + ": no such key (genu config lists every key)"));
@@ -129,13 +135,7 @@ int Explain(const ConfigOptions& o, const std::string& key) {
 
 int PrintConfig(const ConfigOptions& o) {
   Config config, defaults = Config::Defaults();
-  try {
-    config = o.Resolve();
-    config.ThrowIfProblems();
-  } catch (const std::exception& e) {
-    PrintBadInput("config", e);
-    return kExitBadInput;
-  }
+  if (!ResolveForConfig(o, config)) return kExitBadInput;
   // The TOML itself, each key annotated with its unit and, when changed, its default.
   std::istringstream lines(config.ToToml());
   std::string line, table;
