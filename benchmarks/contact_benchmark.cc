@@ -4,7 +4,7 @@
 // in contact with the broad phase off: every point through the four passes}.
 #include <benchmark/benchmark.h>
 
-#include "model/implant_pcr.h"
+#include "model/implant_parametric.h"
 
 namespace {
 
@@ -12,17 +12,17 @@ using genu::ContactMaterial;
 using genu::ContactResult;
 using genu::ContactScratch;
 using genu::ImplantGeometry;
-using genu::PcrImplantParams;
+using genu::ParametricImplantParams;
 
 enum Mode { kApart = 0, kInContact = 1, kNoBroadPhase = 2 };
 
 void Run(benchmark::State& state, bool patellofemoral) {
   const double spacing_mm = state.range(0) / 100.0;
   const Mode mode = static_cast<Mode>(state.range(1));
-  PcrImplantParams params;
+  ParametricImplantParams params;
   params.femur.point_spacing_mm = spacing_mm;
   params.patella.point_spacing_mm = spacing_mm;
-  const ImplantGeometry g = genu::BuildPcrImplant(params);
+  const ImplantGeometry g = genu::BuildParametricImplant(params);
   const genu::ImplantReferencePoses poses = genu::ReferencePosesOf(g);
   const genu::PointCloud& cloud = patellofemoral
                                       ? g.Of(genu::ContactRole::kPatellofemoral).cloud

@@ -38,7 +38,8 @@ int PrintSweepOutcomes(const std::string& path, bool json) {
                 << ", \"reason\": " << JsonString(c.reason[i]) << ", \"factors\": {";
       for (size_t j = 0; j < h.factor_names.size(); ++j) {
         std::cout << (j ? ", " : "") << JsonString(h.factor_names[j]) << ": "
-                  << JsonNumber(h.factors[i][j]);
+                  << (h.Labels(j).empty() ? JsonNumber(h.factors[i][j])
+                                          : JsonString(h.FactorText(i, j)));
       }
       std::cout << "}, \"outcomes\": {";
       for (size_t j = 0; j < names.size(); ++j) {
@@ -57,7 +58,12 @@ int PrintSweepOutcomes(const std::string& path, bool json) {
               << (c.status_code[i] == kVariantPending ? "pending" : c.status[i])
               << (c.reason[i].empty() ? "" : " (" + c.reason[i] + ")") << "\n";
     for (size_t j = 0; j < h.factor_names.size(); ++j) {
-      std::printf("  %-44s %12.6g (factor)\n", h.factor_names[j].c_str(), h.factors[i][j]);
+      if (h.Labels(j).empty()) {
+        std::printf("  %-44s %12.6g (factor)\n", h.factor_names[j].c_str(), h.factors[i][j]);
+      } else {
+        std::printf("  %-44s %12s (factor)\n", h.factor_names[j].c_str(),
+                    h.FactorText(i, j).c_str());
+      }
     }
     for (size_t j = 0; j < names.size(); ++j) {
       std::printf("  %-44s %12.4g %s\n", names[j].c_str(), c.outcomes[i][j],

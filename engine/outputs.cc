@@ -433,6 +433,25 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   peak("tibiofemoral_lateral", "tf_lateral_force_N", "lateral tibiofemoral");
   peak("tibiofemoral_medial", "tf_medial_force_N", "medial tibiofemoral");
   peak("patellofemoral", "patellofemoral_force_N", "patellofemoral");
+  // Cam-post pairs (PS, ACL-substituting): the peak and the engagement, the flexion of the first
+  // sample whose force reaches kCamPostEngagedForce_N (twice settling's 5 N force tolerance,
+  // MODEL.md §8, so that a settled start's residual contact does not count).
+  constexpr double kCamPostEngagedForce_N = 10.0;
+  for (const ContactPair& pair : model.contacts) {
+    if (pair.role != ContactRole::kCamPost) continue;
+    const std::string channel = pair.name + "_force_N";
+    peak(pair.name, channel.c_str(), pair.name);
+    const std::vector<double>& v = series(channel);
+    double engaged = kNan;
+    for (size_t k = 0; k < v.size(); ++k) {
+      if (v[k] >= kCamPostEngagedForce_N) {
+        engaged = f[k];
+        break;
+      }
+    }
+    out.push_back({pair.name + "_engagement_flexion_deg", engaged, "deg",
+                   pair.name + ": flexion at which its force first reaches 10 N (NaN: never)"});
+  }
   for (size_t i = 0; i < model.ligaments.size(); ++i) {
     const std::string& n = model.ligaments[i].name;
     const std::vector<double>& v = series("ligament_" + n + "_force_N");

@@ -14,7 +14,7 @@ add_library(genu_model
   ground_reaction_reader.cc
   implant_geometry.cc
   implant_mesh.cc
-  implant_pcr.cc
+  implant_parametric.cc
   key_schema.cc
   mesh_steps.cc
   model_builder.cc

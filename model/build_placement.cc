@@ -7,7 +7,7 @@
 #include "engine/kinematics.h"
 #include "engine/small_matrix.h"
 #include "model/implant_mesh.h"
-#include "model/implant_pcr.h"
+#include "model/implant_parametric.h"
 #include "model/model_builder.h"
 
 namespace genu {
@@ -19,7 +19,7 @@ ImplantGeometry BuildImplantGeometry(const Config& c) {
   if (c.String("implant.type") == "mesh") {
     return BuildMeshImplant(MeshImplantParamsFromConfig(c)).geometry;
   }
-  return BuildPcrImplant(PcrImplantParamsFromConfig(c));
+  return BuildParametricImplant(ParametricImplantParamsFromConfig(c));
 }
 
 // Applies a rigid rotation about the body origin to a cloud and a surface placement.
@@ -118,7 +118,7 @@ void BuildImplant(const Config& c, const PlacementParams& p, Model& m, ImplantGe
         a.surface_body,
         a.cloud,
         a.surface,
-        ContactMaterial::FromLayer(e_MPa * 1e6, nu, geometry.LayerThickness_m(a.role), damping)};
+        ContactMaterial::FromLayer(e_MPa * 1e6, nu, geometry.LayerThickness_m(a), damping)};
     pair.material.friction_coefficient = mu;
     pair.material.friction_velocity_m_per_s = v_eps;
     if (a.cloud_body == kFemur) RotateCloud(pair.cloud, R_FC);

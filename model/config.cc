@@ -127,6 +127,7 @@ constexpr std::string_view kMemberSets[] = {"subject.ligaments", "subject.muscle
 struct Template {
   std::string_view section;
   std::string type;
+  std::string base;             // the template it extends ("" for none): section.base
   std::string_view name, text;  // the embedded file, which lives for the program
 };
 
@@ -140,7 +141,8 @@ const std::vector<Template>& Templates() {
         const toml::table t = toml::parse(f.text, std::string(f.name));
         const std::optional<std::string_view> type = t[s.section]["type"].value<std::string_view>();
         if (!type) throw std::logic_error(std::string(f.name) + ": template without a type");
-        out.push_back({s.section, std::string(*type), f.name, f.text});
+        const std::string base(t[s.section]["base"].value_or(std::string_view{}));
+        out.push_back({s.section, std::string(*type), base, f.name, f.text});
       }
     }
     return out;
@@ -153,6 +155,21 @@ const Template* FindTemplate(std::string_view section, std::string_view type) {
     if (t.section == section && t.type == type) return &t;
   }
   return nullptr;
+}
+
+// A template and the templates it extends, the base-most first (docs/design_rationale.md,
+// "Implant families"): merged in this order, a family's file holds only what it changes.
+std::vector<const Template*> TemplateChain(const Template& t) {
+  std::vector<const Template*> chain{&t};
+  while (!chain.front()->base.empty()) {
+    const Template* base = FindTemplate(t.section, chain.front()->base);
+    if (!base || chain.size() > 8) {
+      throw std::logic_error(std::string(chain.front()->name) + ": " + std::string(t.section) +
+                             ".base = \"" + chain.front()->base + "\": no such template");
+    }
+    chain.insert(chain.begin(), base);
+  }
+  return chain;
 }
 
 // "subject.ligaments.pcl_am.origin_mm" -> {"subject.ligaments", "pcl_am", "origin_mm"}.
@@ -222,7 +239,14 @@ std::string Config::TemplateFileOf(std::string_view path) const {
     const std::string* name =
         type == entries_.end() ? nullptr : std::get_if<std::string>(&type->second.value);
     const Template* t = name ? FindTemplate(s.section, *name) : nullptr;
-    return t ? std::string(t->name) : "";
+    if (!t) return "";
+    // The most derived template that declares the key (a family's file that only changes a
+    // value leaves the declaration to the template it extends).
+    const std::vector<const Template*> chain = TemplateChain(*t);
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      if (DeclaresKey(path, (*it)->name)) return std::string((*it)->name);
+    }
+    return std::string(t->name);
   }
   return "";
 }
@@ -277,7 +301,9 @@ void Config::SwitchTemplate(const std::string& section, const std::string& type,
        it != entries_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {
     it = entries_.erase(it);
   }
-  MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
+  for (const Template* link : TemplateChain(*t)) {
+    MergeToml(link->text, std::string(link->name), /*allow_new_keys=*/true);
+  }
 }
 
 std::optional<ParsedToml> ParseToml(std::string_view text, const std::string& source,
@@ -512,6 +538,14 @@ bool Config::Bool(std::string_view path) const {
   const ConfigEntry& e = Get(path);
   const bool* b = std::get_if<bool>(&e.value);
   if (!b) return Fail<bool>(path, "expected a boolean, got " + WithArticle(e.value));
+  // A value the template fixes (a family's resected ligament): another one is refused.
+  const std::string file = TemplateFileOf(path);
+  const KeyDeclaration* k = DeclarationOf(path, file);
+  if (k && k->fixed && k->file == file && Text(path) != k->default_text) {
+    Problem(path, "fixed at " + k->default_text + " by " + k->file +
+                      (k->meaning.empty() ? "" : " (" + k->meaning + ")"));
+    return !*b;
+  }
   return *b;
 }
 

@@ -36,7 +36,9 @@ Articulation& ImplantGeometry::Of(ContactRole role) {
   return const_cast<Articulation&>(std::as_const(*this).Of(role));
 }
 
-double ImplantGeometry::LayerThickness_m(ContactRole role) const {
+double ImplantGeometry::LayerThickness_m(const Articulation& a) const {
+  if (a.layer_thickness_m > 0.0) return a.layer_thickness_m;
+  const ContactRole role = a.role;
   return role == ContactRole::kPatellofemoral ? patella_thickness_m : insert_thickness_m;
 }
 

@@ -1,5 +1,5 @@
 // The contact geometry an implant builder makes, whatever the family or the source (the PCR's
-// parameters, model/implant_pcr.h; STL meshes, model/implant_mesh.h): the femoral condyle
+// parameters, model/implant_parametric.h; STL meshes, model/implant_mesh.h): the femoral condyle
 // clouds, the insert plateaus, the trochlea and the patellar dome, with the landmarks placement
 // needs, and the reference poses in which they just touch.
 #pragma once
@@ -28,6 +28,9 @@ struct Articulation {
   PointCloud cloud;
   PolynomialSurface surface;
   SurfaceFitReport fit;  // of the surface to its source samples
+  // The polyethylene layer under the surface, m; 0: the implant's layer for the role
+  // (ImplantGeometry::LayerThickness_m). A cam-post pair's is the post's own thickness.
+  double layer_thickness_m = 0.0;
 };
 
 // The articulations an implant builder makes, named and with their roles, and the landmarks
@@ -50,8 +53,9 @@ struct ImplantGeometry {
   // The articulation of a role; throws std::logic_error when the implant has none.
   Articulation& Of(ContactRole role);
   const Articulation& Of(ContactRole role) const;
-  // The thickness of the polyethylene under an articulation of this role, m.
-  double LayerThickness_m(ContactRole role) const;
+  // The thickness of the polyethylene under an articulation, m: its own when it states one,
+  // else the patellar button's for the patellofemoral role and the insert's for the others.
+  double LayerThickness_m(const Articulation& a) const;
 };
 
 // The lateral and medial condyles on their plateaus (femur on insert) and the dome on the

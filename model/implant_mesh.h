@@ -3,7 +3,7 @@
 // patellar button cloud by area-weighted sampling of the triangles, the insert plateaus and the
 // trochlear groove as least-squares polynomial surfaces bounded by the convex hull of the mesh's
 // projection, and the component frames derived from the geometry so that the surgical
-// placement parameters of the parametric PCR (model/implant_pcr.h) apply unchanged.
+// placement parameters of the parametric PCR (model/implant_parametric.h) apply unchanged.
 //
 // Every file is read in one unit and mapped to genu's axes by a signed permutation A
 // (implant.file_axes): p_G = A p_file. In G (X anterior, Y superior, Z lateral):

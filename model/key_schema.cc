@@ -60,7 +60,10 @@ double ParseBound(const std::string& text, const std::string& where) {
 // "[min, max] meaning" or "meaning" into the declaration.
 void ParseComment(const std::string& comment, const std::string& where, KeyDeclaration& d) {
   std::string c = Trim(comment);
-  if (!c.empty() && c.front() == '[') {
+  if (c.rfind("[fixed]", 0) == 0) {
+    d.fixed = true;
+    c = Trim(c.substr(7));
+  } else if (!c.empty() && c.front() == '[') {
     const size_t close = c.find(']');
     const size_t comma = c.find(',');
     if (close == std::string::npos || comma == std::string::npos || comma > close) {
@@ -103,6 +106,8 @@ void ReadFile(std::string_view name, std::string_view text, Declarations& out) {
     KeyDeclaration d;
     d.file = std::string(name);
     const size_t hash = CommentStart(t);
+    d.default_text =
+        Trim(t.substr(eq + 1, hash == std::string::npos ? std::string::npos : hash - eq - 1));
     if (hash != std::string::npos) {
       ParseComment(t.substr(hash + 1), std::string(name) + ":" + std::to_string(number), d);
     }
@@ -150,7 +155,16 @@ const KeyDeclaration* DeclarationOf(std::string_view path, std::string_view file
   for (const KeyDeclaration& d : it->second) {
     if (d.file == file) return &d;
   }
+  // No template named: the first declaration that states a rule.
+  for (const KeyDeclaration& d : it->second) {
+    if (d.ranged || d.fixed) return &d;
+  }
   return &it->second.front();
+}
+
+bool DeclaresKey(std::string_view path, std::string_view file) {
+  const KeyDeclaration* d = DeclarationOf(path, file);
+  return d && d->file == file && (d->ranged || d->fixed);
 }
 
 }  // namespace genu

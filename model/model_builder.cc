@@ -2,7 +2,7 @@
 
 #include "engine/small_matrix.h"
 #include "model/build_steps.h"
-#include "model/implant_pcr.h"
+#include "model/implant_parametric.h"
 
 namespace genu {
 namespace build {
@@ -75,15 +75,11 @@ Model BuildModel(const Config& c, SharedParts* shared) {
   Model m;
   try {
     ReadSegments(c, m);
-    const std::string type = c.String("implant.type");
     ReadSoftTissue(c, m);
     const ReferencePoseSpec reference_pose = ReadReferencePose(c);
     ReadActivity(c, m);
     ReadSolver(c, m);
     const PlacementParams placement = ReadPlacement(c);
-    if (type != "pcr" && type != "mesh") {
-      c.Problem("implant.type", "only \"pcr\" and \"mesh\" are implemented");
-    }
     // Geometry and placement need valid values: stop here with every problem found so far.
     c.ThrowIfProblems();
     ImplantGeometry geometry;

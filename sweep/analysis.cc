@@ -86,6 +86,13 @@ std::vector<MainEffect> MainEffects(const SweepContents& s) {
         e.level[g] = level_count[g] ? level_sum[g] / level_count[g] : NAN;
         e.mean[g] = e.count[g] ? e.mean[g] / e.count[g] : NAN;
       }
+      const std::vector<std::string> labels = h.Labels(j);
+      if (!labels.empty()) {
+        for (double level : e.level) {
+          const bool named = level >= 0 && level < static_cast<double>(labels.size());
+          e.label.push_back(named ? labels[static_cast<size_t>(level)] : "?");
+        }
+      }
       out.push_back(std::move(e));
     }
   }
@@ -161,7 +168,7 @@ std::string WriteSweepSummary(const std::string& path, const std::string& folder
     csv.precision(10);
     for (size_t i = 0; i < n; ++i) {
       csv << i << "," << (s.status_code[i] == kVariantPending ? "pending" : s.status[i]);
-      for (double v : h.factors[i]) csv << "," << v;
+      for (size_t j = 0; j < h.factor_names.size(); ++j) csv << "," << h.FactorText(i, j);
       for (double v : s.outcomes[i]) csv << "," << v;
       std::string why = s.reason[i];
       std::replace(why.begin(), why.end(), '"', '\'');
@@ -185,7 +192,11 @@ std::string WriteSweepSummary(const std::string& path, const std::string& folder
                   e.outcome.c_str(), e.range());
     txt << line;
     for (size_t g = 0; g < e.mean.size(); ++g) {
-      std::snprintf(line, sizeof line, "  %.4g -> %.4g", e.level[g], e.mean[g]);
+      if (e.label.empty()) {
+        std::snprintf(line, sizeof line, "  %.4g -> %.4g", e.level[g], e.mean[g]);
+      } else {
+        std::snprintf(line, sizeof line, "  %s -> %.4g", e.label[g].c_str(), e.mean[g]);
+      }
       txt << line;
     }
     txt << "\n";

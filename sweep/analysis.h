@@ -13,8 +13,9 @@ namespace genu {
 // at most 10 distinct values is grouped by value; otherwise by quartile of its values.
 struct MainEffect {
   std::string factor, outcome;
-  std::vector<double> level;  // the value (or the bin's mean factor value)
-  std::vector<double> mean;   // the outcome's mean there
+  std::vector<double> level;       // the value (or the bin's mean factor value; a label's index)
+  std::vector<std::string> label;  // a categorical factor's level names (empty: numeric)
+  std::vector<double> mean;        // the outcome's mean there
   std::vector<int> count;
   double range() const;  // max - min of the means: the effect's size
 };

@@ -42,6 +42,29 @@ RecordLayout MakeRecordLayout(const Model& base_model, int channel_points) {
   return layout;
 }
 
+RecordLayout MakeRecordLayout(const std::vector<const Model*>& models, int channel_points) {
+  RecordLayout out;
+  out.channel_points = channel_points;
+  auto add = [](const std::vector<std::string>& names, const std::vector<std::string>& units,
+                const std::vector<std::string>& descriptions, std::vector<std::string>& to_names,
+                std::vector<std::string>& to_units, std::vector<std::string>& to_descriptions) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (std::find(to_names.begin(), to_names.end(), names[i]) != to_names.end()) continue;
+      to_names.push_back(names[i]);
+      to_units.push_back(units[i]);
+      to_descriptions.push_back(descriptions[i]);
+    }
+  };
+  for (const Model* m : models) {
+    const RecordLayout l = MakeRecordLayout(*m, channel_points);
+    add(l.outcome_names, l.outcome_units, l.outcome_descriptions, out.outcome_names,
+        out.outcome_units, out.outcome_descriptions);
+    add(l.channel_names, l.channel_units, l.channel_descriptions, out.channel_names,
+        out.channel_units, out.channel_descriptions);
+  }
+  return out;
+}
+
 VariantRecord RunVariant(std::uint64_t index, const Config& config, const RecordLayout& layout,
                          SharedParts* shared) {
   VariantRecord r;

@@ -30,13 +30,18 @@ struct VariantRecord {
 };
 
 // The names, units and descriptions of what each record holds, fixed per sweep from the base
-// model (every variant shares the subject, so the same ligaments, muscles and outcomes).
+// model (every variant shares the subject, so the same ligaments, muscles and outcomes) and,
+// for a categorical factor, from one model per level: an implant family with a cam-post adds
+// its channels and outcomes, NaN in the variants without one.
 struct RecordLayout {
   std::vector<std::string> outcome_names, outcome_units, outcome_descriptions;
   std::vector<std::string> channel_names, channel_units, channel_descriptions;
   int channel_points = 0;  // 0 = outcomes only
 };
 RecordLayout MakeRecordLayout(const Model& base_model, int channel_points);
+// The union of the models' layouts: the first model's names in its order, then each other's
+// new names in theirs.
+RecordLayout MakeRecordLayout(const std::vector<const Model*>& models, int channel_points);
 
 // Builds and runs one variant; never throws (a failure is a record with its reason). With
 // `shared`, the implant geometry is shared with other variants (model/shared_parts.h).

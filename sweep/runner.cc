@@ -19,6 +19,7 @@
 #include "infra/durable.h"
 #include "infra/journal.h"
 #include "infra/parallel.h"
+#include "infra/quoting.h"
 #include "model/model_builder.h"
 #include "results/run_file.h"
 #include "sweep/sweep_file.h"
@@ -142,8 +143,25 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
   const Config base = spec.BaseConfig();
   SharedParts shared;  // implant geometry built once per distinct geometry
   const Model base_model = BuildModel(base, &shared);
-  const RecordLayout layout =
-      MakeRecordLayout(base_model, spec.output == OutputKind::kChannels ? spec.channel_points : 0);
+  // A categorical factor's levels may bring channels and outcomes of their own (a family's
+  // cam-post): the layout is the union over the base and each level applied to it alone.
+  std::vector<Model> level_models;
+  for (size_t j = 0; j < spec.factors.size(); ++j) {
+    const Factor& f = spec.factors[j];
+    for (size_t level = 0; level < f.labels.size(); ++level) {
+      Config c = base;
+      c.Set(f.path + "=" + TomlString(f.labels[level]), "sweep factor");
+      try {
+        level_models.push_back(BuildModel(c, &shared));
+      } catch (const ConfigError&) {
+        // The level's variants record the refusal themselves.
+      }
+    }
+  }
+  std::vector<const Model*> layout_models{&base_model};
+  for (const Model& m : level_models) layout_models.push_back(&m);
+  const RecordLayout layout = MakeRecordLayout(
+      layout_models, spec.output == OutputKind::kChannels ? spec.channel_points : 0);
   const std::vector<std::vector<double>> rows = spec.Variants();
   const std::string shard = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
   const std::string identity = Fnv1a64(spec.text + "\n" + base.ToToml());
@@ -205,7 +223,12 @@ SweepSummary RunSweep(const SweepSpec& spec, const SweepOptions& o) {
     h.identity = identity;
     h.shard = shard;
     h.provenance_text = ProvenanceText(UtcNow());
-    for (const Factor& f : spec.factors) h.factor_names.push_back(f.path);
+    for (const Factor& f : spec.factors) {
+      h.factor_names.push_back(f.path);
+      std::string joined;
+      for (const std::string& l : f.labels) joined += (joined.empty() ? "" : "\n") + l;
+      h.factor_labels.push_back(joined);
+    }
     h.factors = rows;
     h.layout = layout;
     WriteDurably(

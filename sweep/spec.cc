@@ -2,11 +2,14 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "infra/quoting.h"
 #include "infra/spec_reading.h"
 #include "model/embedded.h"
 
@@ -145,7 +148,29 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source,
         }
       }
       if (const toml::array* v = (*f)["values"].as_array()) {
-        factor.values = Numbers(*v, key + ".values", problems);
+        if (!v->empty() && v->front().is_string()) {
+          // A categorical factor: every level a string, distinct, each its index.
+          for (size_t i = 0; i < v->size(); ++i) {
+            const std::optional<std::string> label = (*v)[i].value<std::string>();
+            if (!label || label->empty() || label->find('\n') != std::string::npos) {
+              problems.Add(key + ".values",
+                           "a categorical factor's levels are all non-empty one-line strings");
+              break;
+            }
+            if (std::find(factor.labels.begin(), factor.labels.end(), *label) !=
+                factor.labels.end()) {
+              problems.Add(key + ".values", "\"" + *label + "\" is listed twice");
+            }
+            factor.labels.push_back(*label);
+            factor.values.push_back(static_cast<double>(i));
+          }
+          if (sampled) {
+            problems.Add(key, "a categorical factor needs design full_factorial or list (design " +
+                                  design + " samples a range)");
+          }
+        } else {
+          factor.values = Numbers(*v, key + ".values", problems);
+        }
         if (factor.values.empty()) problems.Add(key + ".values", "needs at least one value");
       }
       if (const toml::array* r = (*f)["range"].as_array()) {
@@ -169,7 +194,7 @@ SweepSpec ParseSweepSpec(const std::string& text, const std::string& source,
           }
         }
       }
-      if (sampled && !factor.has_range) {
+      if (sampled && !factor.has_range && factor.labels.empty()) {
         problems.Add(key, "design " + design + " needs range = [low, high]");
       }
       if (!sampled && factor.values.empty() && !factor.has_range) {
@@ -265,9 +290,15 @@ Config SweepSpec::BaseConfig() const {
       config.Report(source + ": sweep.factors.\"" + f.path +
                     "\": no such configuration key (genu config lists them)" +
                     Config::RenamedKeyHint(f.path));
-    } else if (!std::holds_alternative<double>(config.entries().at(f.path).value)) {
+    } else if (f.labels.empty() &&
+               !std::holds_alternative<double>(config.entries().at(f.path).value)) {
       config.Report(source + ": sweep.factors.\"" + f.path +
-                    "\": not a number; factors vary numeric keys");
+                    "\": not a number; a numeric factor varies a numeric key (a string key "
+                    "takes string values)");
+    } else if (!f.labels.empty() &&
+               !std::holds_alternative<std::string>(config.entries().at(f.path).value)) {
+      config.Report(source + ": sweep.factors.\"" + f.path +
+                    "\": not a string key; a categorical factor's levels are strings");
     }
   }
   config.ThrowIfProblems();
@@ -278,8 +309,21 @@ Config SweepSpec::BaseConfig() const {
 Config SweepSpec::VariantConfig(const Config& base_config,
                                 const std::vector<double>& values) const {
   Config config = base_config;
+  // Categorical factors first: a string key may select a section's template (implant.type),
+  // which resets that section, so the numeric factors inside it apply after the switch.
+  std::vector<size_t> order;
   for (size_t j = 0; j < factors.size(); ++j) {
-    config.Set(factors[j].path + "=" + NumberText(values[j]), "sweep factor");
+    if (!factors[j].labels.empty()) order.push_back(j);
+  }
+  for (size_t j = 0; j < factors.size(); ++j) {
+    if (factors[j].labels.empty()) order.push_back(j);
+  }
+  for (size_t j : order) {
+    const Factor& f = factors[j];
+    const std::string value = f.labels.empty()
+                                  ? NumberText(values[j])
+                                  : TomlString(f.labels.at(static_cast<size_t>(values[j])));
+    config.Set(f.path + "=" + value, "sweep factor");
   }
   return config;
 }

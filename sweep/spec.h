@@ -15,10 +15,14 @@ namespace genu {
 enum class DesignKind { kFullFactorial, kList, kLatinHypercube, kSobol, kSaltelli };
 const char* DesignKindName(DesignKind kind);
 
+// A factor varies one configuration key. A numeric factor's levels are numbers; a categorical
+// one's are strings (an implant family: implant.type = ["pcr", "ps"]), and its `values` are the
+// level indices 0, 1, ... that the design, the result file and the analysis carry.
 struct Factor {
-  std::string path;              // a numeric configuration key
-  std::vector<double> values;    // explicit levels (full factorial, list)
-  double low = 0.0, high = 0.0;  // range (sampled designs; or levels evenly spaced)
+  std::string path;                 // a configuration key: numeric, or a string for labels
+  std::vector<double> values;       // explicit levels (full factorial, list), or label indices
+  std::vector<std::string> labels;  // a categorical factor's levels (empty: numeric)
+  double low = 0.0, high = 0.0;     // range (sampled designs; or levels evenly spaced)
   bool has_range = false;
 };
 

@@ -1,7 +1,9 @@
 #include "sweep/sweep_file.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "infra/h5.h"
@@ -199,6 +201,29 @@ std::vector<int> ReadStatusCodes(const OpenedSweep& s) {
 
 }  // namespace
 
+std::vector<std::string> SweepHeader::Labels(size_t j) const {
+  std::vector<std::string> out;
+  if (j >= factor_labels.size() || factor_labels[j].empty()) return out;
+  std::istringstream lines(factor_labels[j]);
+  for (std::string line; std::getline(lines, line);) out.push_back(line);
+  return out;
+}
+
+std::string SweepHeader::FactorText(size_t i, size_t j) const {
+  const double v = factors.at(i).at(j);
+  const std::vector<std::string> labels = Labels(j);
+  if (!labels.empty()) {
+    const double index = std::round(v);
+    if (index >= 0 && index < static_cast<double>(labels.size()) && index == v) {
+      return labels[static_cast<size_t>(index)];
+    }
+  }
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
 void CreateSweepFile(const std::string& path, const SweepHeader& h) {
   Handle file = h5::OpenFile(path, h5::Mode::kCreate);
   Handle g = h5::OpenGroup(file.id(), "sweep", true);
@@ -213,6 +238,12 @@ void CreateSweepFile(const std::string& path, const SweepHeader& h) {
   h5::WriteStringAttribute(g.id(), "provenance", h.provenance_text);
   const hsize_t n = h.factors.size(), k = h.factor_names.size();
   WriteStrings(g.id(), "factor_names", h.factor_names);
+  if (h.factor_labels.size() > h.factor_names.size()) {
+    throw std::logic_error("CreateSweepFile: more factor_labels than factors");
+  }
+  std::vector<std::string> labels = h.factor_labels;
+  labels.resize(h.factor_names.size());  // the factors not named: numeric
+  WriteStrings(g.id(), "factor_labels", labels);
   {
     Handle set = CreateTable(g.id(), "factors", H5T_NATIVE_DOUBLE, n, k, &kNaN);
     std::vector<double> flat;
@@ -332,6 +363,12 @@ SweepContents ReadSweepFile(const std::string& path) {
   h.provenance_text = h5::ReadStringAttribute(g, "provenance");
   h.factor_names = s.factor_names;
   const hsize_t k = s.factor_names.size();
+  // Files written before categorical factors have no labels: every factor numeric.
+  h.factor_labels.assign(k, "");
+  if (h5::Exists(g, "factor_labels")) {
+    h5::RequireShape(g, "factor_labels", {k}, "one per factor_names");
+    h.factor_labels = ReadStrings(g, "factor_labels");
+  }
   h.factors =
       Rows(ReadTable(g, "factors", n, k, "a row per variant, a column per factor_names"), n, k);
   h.layout.outcome_names = s.outcome_names;

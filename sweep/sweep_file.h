@@ -21,7 +21,14 @@ struct SweepHeader {
   std::string shard;            // "I/N" (one process: "0/1")
   std::string provenance_text;  // genu version, commit, flags, dependencies, host, start time
   std::vector<std::string> factor_names;
+  // Per factor, a categorical factor's levels joined by '\n' ("" for a numeric factor); its
+  // column in `factors` holds the level index.
+  std::vector<std::string> factor_labels;
   std::vector<std::vector<double>> factors;  // [variant][factor]
+  // The value of factor j in variant i as text: its label, or the number.
+  std::string FactorText(size_t i, size_t j) const;
+  // A categorical factor's levels (empty for a numeric one).
+  std::vector<std::string> Labels(size_t j) const;
   RecordLayout layout;
 };
 

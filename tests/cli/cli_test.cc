@@ -149,8 +149,8 @@ TEST(CliBadInput, UnknownBodyListsTheBodies) {
 }
 
 TEST(CliBadInput, UnsupportedImplantFamilyIsRefused) {
-  ExpectBadInput("check --set implant.type=ps " + WriteTemp("empty.toml", ""),
-                 {"implant.type", "ps"});
+  ExpectBadInput("check --set implant.type=xyz " + WriteTemp("empty.toml", ""),
+                 {"implant.type = \"xyz\": unknown type", "pcr", "ps", "medial_pivot", "mesh"});
 }
 
 TEST(CliBadInput, CamPostSettingOnAPcrImplantIsRefused) {

@@ -8,7 +8,7 @@ genu_test(engine_tests
     embedded_test.cc
     ground_reaction_test.cc
     implant_mesh_test.cc
-    implant_pcr_test.cc
+    implant_parametric_test.cc
     inverse_test.cc
     kane_crosscheck_test.cc
     model_builder_test.cc

@@ -81,7 +81,7 @@ TEST(ModelBuilder, TheImplantFamilyKeepsTheLigamentsItsDataRetains) {
   EXPECT_FALSE(has(pcr, "acl_pl"));
   EXPECT_TRUE(has(pcr, "pcl_al"));
   Config keep = Config::Defaults();
-  keep.Set("implant.retained_ligaments.acl=true");
+  keep.Set("implant.type=\"bcr\"");  // the bicruciate-retaining family keeps the ACL
   const std::vector<std::string> bcr = names(BuildModel(keep));
   EXPECT_EQ(bcr.size(), 13u);
   EXPECT_TRUE(has(bcr, "acl_am"));
@@ -98,6 +98,36 @@ TEST(ModelBuilder, TheImplantFamilyKeepsTheLigamentsItsDataRetains) {
     EXPECT_EQ(b.structure == LigamentStructure::kPatellar, b.name.rfind("patellar_", 0) == 0)
         << b.name;
   }
+}
+
+// A family's resected structure is part of its data ([fixed] on its line): a configuration
+// that keeps it is refused, naming the key, the value, the file that fixes it and why.
+TEST(ModelBuilder, KeepingALigamentTheFamilyResectsIsRefused) {
+  Config pcr = Config::Defaults();
+  pcr.Set("implant.retained_ligaments.acl=true");
+  std::string what = BuildError(pcr, "built a PCR keeping the ACL");
+  EXPECT_NE(what.find("implant.retained_ligaments.acl = true: fixed at false by "
+                      "data/implants/pcr.toml (a cruciate-retaining knee resects the ACL)"),
+            std::string::npos)
+      << what;
+  Config ps = Config::Defaults();
+  ps.Set("implant.type=\"ps\"");
+  ps.Set("implant.retained_ligaments.pcl=true");
+  what = BuildError(ps, "built a PS keeping the PCL");
+  EXPECT_NE(what.find("implant.retained_ligaments.pcl = true: fixed at false by "
+                      "data/implants/ps.toml"),
+            std::string::npos)
+      << what;
+  // The medial pivot's PCL is a switch; a PS keeps the ACL resected through its base, the PCR.
+  Config mp = Config::Defaults();
+  mp.Set("implant.type=\"medial_pivot\"");
+  mp.Set("implant.retained_ligaments.pcl=true");
+  EXPECT_NO_THROW(BuildModel(mp));
+  ps = Config::Defaults();
+  ps.Set("implant.type=\"ps\"");
+  ps.Set("implant.retained_ligaments.acl=true");
+  EXPECT_NE(BuildError(ps, "built a PS keeping the ACL").find("data/implants/pcr.toml"),
+            std::string::npos);
 }
 
 TEST(ModelBuilder, AnUnknownLigamentStructureIsNamedWithTheChoices) {

@@ -1,4 +1,4 @@
-#include "model/implant_pcr.h"
+#include "model/implant_parametric.h"
 
 #include <Eigen/Geometry>
 
@@ -15,21 +15,21 @@ namespace genu {
 namespace {
 
 // One (key, member) binding per parameter: the single list that both the config reader and
-// PcrImplantParamKeys() walk.
+// ParametricImplantParamKeys() walk.
 // The keys the PCR reads, each into its parameter; their ranges are declared in
 // data/implants/pcr.toml (model/key_schema.h).
 struct NumberKey {
   std::string path;
-  std::function<double&(PcrImplantParams&)> member;
+  std::function<double&(ParametricImplantParams&)> member;
 };
 struct IntegerKey {
   std::string path;
-  std::function<int&(PcrImplantParams&)> member;
+  std::function<int&(ParametricImplantParams&)> member;
 };
 
-#define GENU_KEY(path, field)                                    \
-  NumberKey {                                                    \
-    path, [](PcrImplantParams& p) -> double& { return p.field; } \
+#define GENU_KEY(path, field)                                           \
+  NumberKey {                                                           \
+    path, [](ParametricImplantParams& p) -> double& { return p.field; } \
   }
 
 std::vector<NumberKey> NumberKeys() {
@@ -62,37 +62,60 @@ std::vector<NumberKey> NumberKeys() {
   };
   for (const char* side : {"lateral", "medial"}) {
     const bool lat = side[0] == 'l';
-    auto plateau = [lat](PcrImplantParams& p) -> PcrPlateauParams& {
+    auto plateau = [lat](ParametricImplantParams& p) -> ParametricPlateauParams& {
       return lat ? p.insert.lateral : p.insert.medial;
     };
     const std::string prefix = std::string("implant.insert.") + side + ".";
-    auto add = [&](const char* leaf, double PcrPlateauParams::*field) {
-      keys.push_back({prefix + leaf, [plateau, field](PcrImplantParams& p) -> double& {
+    auto add = [&](const char* leaf, double ParametricPlateauParams::*field) {
+      keys.push_back({prefix + leaf, [plateau, field](ParametricImplantParams& p) -> double& {
                         return plateau(p).*field;
                       }});
     };
-    add("sagittal_radius_mm", &PcrPlateauParams::sagittal_radius_mm);
-    add("coronal_radius_mm", &PcrPlateauParams::coronal_radius_mm);
-    add("dwell_ap_mm", &PcrPlateauParams::dwell_ap_mm);
-    add("center_ap_mm", &PcrPlateauParams::center_ap_mm);
-    add("ap_length_mm", &PcrPlateauParams::ap_length_mm);
-    add("ml_width_mm", &PcrPlateauParams::ml_width_mm);
+    add("sagittal_radius_mm", &ParametricPlateauParams::sagittal_radius_mm);
+    add("coronal_radius_mm", &ParametricPlateauParams::coronal_radius_mm);
+    add("dwell_ap_mm", &ParametricPlateauParams::dwell_ap_mm);
+    add("center_ap_mm", &ParametricPlateauParams::center_ap_mm);
+    add("ap_length_mm", &ParametricPlateauParams::ap_length_mm);
+    add("ml_width_mm", &ParametricPlateauParams::ml_width_mm);
+    add("anterior_lip_mm", &ParametricPlateauParams::anterior_lip_mm);
+    add("lip_start_mm", &ParametricPlateauParams::lip_start_mm);
   }
   return keys;
 }
+
+// The number keys of one cam-post pair, implant.cam_post.<name>.<leaf>.
+struct CamPostKey {
+  const char* leaf;
+  double CamPostParams::*field;
+};
+constexpr CamPostKey kCamPostKeys[] = {
+    {"post_ap_mm", &CamPostParams::post_ap_mm},
+    {"post_base_si_mm", &CamPostParams::post_base_si_mm},
+    {"post_height_mm", &CamPostParams::post_height_mm},
+    {"post_width_mm", &CamPostParams::post_width_mm},
+    {"post_tilt_deg", &CamPostParams::post_tilt_deg},
+    {"post_face_radius_mm", &CamPostParams::post_face_radius_mm},
+    {"post_thickness_mm", &CamPostParams::post_thickness_mm},
+    {"cam_ap_mm", &CamPostParams::cam_ap_mm},
+    {"cam_si_mm", &CamPostParams::cam_si_mm},
+    {"cam_radius_mm", &CamPostParams::cam_radius_mm},
+    {"cam_width_mm", &CamPostParams::cam_width_mm},
+    {"cam_point_spacing_mm", &CamPostParams::cam_point_spacing_mm},
+};
+constexpr const char* kCamPostFaceKey = "post_face";  // "posterior" or "anterior"
 #undef GENU_KEY
 
 std::vector<IntegerKey> IntegerKeys() {
   return {
       {"implant.insert.fit_degree",
-       [](PcrImplantParams& p) -> int& { return p.insert.fit_degree; }},
+       [](ParametricImplantParams& p) -> int& { return p.insert.fit_degree; }},
       {"implant.trochlea.fit_degree",
-       [](PcrImplantParams& p) -> int& { return p.trochlea.fit_degree; }},
+       [](ParametricImplantParams& p) -> int& { return p.trochlea.fit_degree; }},
   };
 }
 
 [[noreturn]] void Refuse(const std::string& message) {
-  throw ConfigError("PCR implant: " + message);
+  throw ConfigError("parametric implant: " + message);
 }
 
 std::string Mm(double v_m) {
@@ -111,7 +134,7 @@ struct CrestArc {
   double phi0, phi1;       // rad
 };
 
-PointCloud BuildCondyle(const PcrFemurParams& f, double z_c, double* area_m2) {
+PointCloud BuildCondyle(const ParametricFemurParams& f, double z_c, double* area_m2) {
   const double Rd = f.distal_radius_mm * kMetresPerMm, Rp = f.posterior_radius_mm * kMetresPerMm;
   const double Rc = f.coronal_radius_mm * kMetresPerMm, tt = f.transition_angle_deg * kRadPerDeg;
   const double psi_max = f.coronal_half_angle_deg * kRadPerDeg,
@@ -176,9 +199,9 @@ PolynomialSurface FitSurface(PolynomialSurface::Chart chart, const Eigen::Vector
   return FittedSurface(chart, p_BoSo_B, fit, hull);
 }
 
-PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParams& pl,
-                               const std::string& side, double z_c, const PcrFemurParams& femur,
-                               SurfaceFitReport* report) {
+PolynomialSurface BuildPlateau(const ParametricInsertParams& ins, const ParametricPlateauParams& pl,
+                               const std::string& side, double z_c,
+                               const ParametricFemurParams& femur, SurfaceFitReport* report) {
   const double R_is = pl.sagittal_radius_mm * kMetresPerMm,
                R_ic = pl.coronal_radius_mm * kMetresPerMm;
   const double a = 0.5 * pl.ap_length_mm * kMetresPerMm, b = 0.5 * pl.ml_width_mm * kMetresPerMm;
@@ -209,9 +232,20 @@ PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParam
     hv.push_back(b * std::copysign(std::sqrt(std::abs(s)), s));
   }
   const ConvexHull hull = ConvexHullOf(hu, hv);
-  auto dish = [R_is, R_ic](double dx, double dz) {
+  const double lip = pl.anterior_lip_mm * kMetresPerMm, x_lip = pl.lip_start_mm * kMetresPerMm;
+  const double a_front = u_c + a;
+  if (lip > 0.0 && x_lip >= a_front) {
+    Refuse(key + "lip_start_mm = " + Mm(x_lip) + " must lie inside the outline (its anterior end " +
+           Mm(a_front) + " from the dwell point)");
+  }
+  auto dish = [R_is, R_ic, lip, x_lip, a_front](double dx, double dz) {
     const double rho = R_is - (R_ic - std::sqrt(R_ic * R_ic - dz * dz));
-    return R_is - std::sqrt(rho * rho - dx * dx);
+    double h = R_is - std::sqrt(rho * rho - dx * dx);
+    if (lip > 0.0 && dx > x_lip) {
+      const double t = std::min(1.0, (dx - x_lip) / (a_front - x_lip));
+      h += lip * t * t * (3.0 - 2.0 * t);
+    }
+    return h;
   };
   const Eigen::Vector3d p_IoSo_I(pl.dwell_ap_mm * kMetresPerMm, ins.thickness_mm * kMetresPerMm,
                                  z_c);
@@ -226,7 +260,7 @@ PolynomialSurface BuildPlateau(const PcrInsertParams& ins, const PcrPlateauParam
   return s;
 }
 
-PolynomialSurface BuildTrochlea(const PcrTrochleaParams& t, SurfaceFitReport* report) {
+PolynomialSurface BuildTrochlea(const ParametricTrochleaParams& t, SurfaceFitReport* report) {
   const double R_t = t.sulcus_radius_mm * kMetresPerMm,
                R_g = t.groove_coronal_radius_mm * kMetresPerMm;
   const double tau = t.flange_angle_deg * kRadPerDeg, w = t.half_width_mm * kMetresPerMm;
@@ -262,7 +296,7 @@ PolynomialSurface BuildTrochlea(const PcrTrochleaParams& t, SurfaceFitReport* re
 // ---------------------------------------------------------------------------------------------
 // Patellar dome
 
-PointCloud BuildDome(const PcrPatellaParams& p, double* area_m2) {
+PointCloud BuildDome(const ParametricPatellaParams& p, double* area_m2) {
   const double R = p.dome_radius_mm * kMetresPerMm, half_base = 0.5 * p.diameter_mm * kMetresPerMm;
   const double spacing = p.point_spacing_mm * kMetresPerMm;
   if (half_base >= R) {
@@ -299,12 +333,12 @@ PointCloud BuildDome(const PcrPatellaParams& p, double* area_m2) {
 
 // ---------------------------------------------------------------------------------------------
 
-PcrImplantParams PcrImplantParamsFromConfig(const Config& config) {
+ParametricImplantParams ParametricImplantParamsFromConfig(const Config& config) {
   const std::string type = config.String("implant.type");
-  if (type != "pcr") {
-    throw ConfigError("implant.type = \"" + type + "\": the PCR builder needs \"pcr\"");
+  if (type == "mesh") {
+    throw ConfigError("implant.type = \"mesh\": the parametric builder needs a parametric family");
   }
-  PcrImplantParams p;
+  ParametricImplantParams p;
   for (const NumberKey& k : NumberKeys()) k.member(p) = config.Number(k.path);
   for (const IntegerKey& k : IntegerKeys()) {
     const double v = config.Number(k.path);
@@ -313,22 +347,92 @@ PcrImplantParams PcrImplantParamsFromConfig(const Config& config) {
     }
     k.member(p) = static_cast<int>(v);
   }
+  for (const std::string& name : config.Children("implant.cam_post")) {
+    const std::string prefix = "implant.cam_post." + name + ".";
+    CamPostParams cp;
+    cp.name = name;
+    for (const CamPostKey& k : kCamPostKeys) cp.*k.field = config.Number(prefix + k.leaf);
+    const std::string face = config.String(prefix + kCamPostFaceKey);
+    if (face != "posterior" && face != "anterior") {
+      config.Problem(prefix + kCamPostFaceKey, "must be \"posterior\" or \"anterior\"");
+    }
+    cp.anterior_face = face == "anterior";
+    p.cam_posts.push_back(cp);
+  }
   return p;
 }
 
-std::vector<std::string> PcrImplantParamKeys() {
+std::vector<std::string> ParametricImplantParamKeys(const Config& config) {
   std::vector<std::string> keys = {"implant.type"};
+  if (config.Has("implant.base")) keys.push_back("implant.base");
   for (const NumberKey& k : NumberKeys()) keys.push_back(k.path);
   for (const IntegerKey& k : IntegerKeys()) keys.push_back(k.path);
+  for (const std::string& name : config.Children("implant.cam_post")) {
+    const std::string prefix = "implant.cam_post." + name + ".";
+    for (const CamPostKey& k : kCamPostKeys) keys.push_back(prefix + k.leaf);
+    keys.push_back(prefix + kCamPostFaceKey);
+  }
   return keys;
 }
 
-ImplantGeometry BuildPcrImplant(const PcrImplantParams& params) {
-  const PcrFemurParams& f = params.femur;
-  if (f.distal_radius_mm <= f.posterior_radius_mm) {
+std::string CamPostChannel(const std::string& name) {
+  return name == "posterior" ? "cam_post" : name + "_cam_post";
+}
+
+Articulation BuildCamPost(const CamPostParams& p) {
+  const std::string key = "implant.cam_post." + p.name + ".";
+  const double r = p.cam_radius_mm * kMetresPerMm, w = p.cam_width_mm * kMetresPerMm;
+  const double spacing = p.cam_point_spacing_mm * kMetresPerMm;
+  if (p.cam_point_spacing_mm > 0.5 * std::min(p.cam_radius_mm, p.cam_width_mm)) {
+    Refuse(key + "cam_point_spacing_mm = " + Mm(spacing) +
+           " must be at most half the cam's radius and width");
+  }
+  Articulation a;
+  a.name = CamPostChannel(p.name);
+  a.role = ContactRole::kCamPost;
+  a.cloud_body = kFemur;
+  a.surface_body = kInsert;
+  // The cam: a cylinder about the ML axis through (cam_ap, cam_si), cells of r dθ x dz.
+  const int n_theta = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * r / spacing)));
+  const int n_z = std::max(1, static_cast<int>(std::ceil(w / spacing)));
+  const double d_theta = 2.0 * M_PI / n_theta, d_z = w / n_z;
+  const double cx = p.cam_ap_mm * kMetresPerMm, cy = p.cam_si_mm * kMetresPerMm;
+  for (int i = 0; i < n_theta; ++i) {
+    const double theta = (i + 0.5) * d_theta;
+    for (int j = 0; j < n_z; ++j) {
+      a.cloud.Add(cx + r * std::cos(theta), cy + r * std::sin(theta), -0.5 * w + (j + 0.5) * d_z,
+                  r * d_theta * d_z);
+    }
+  }
+  a.cloud.SortIntoBlocks();
+  a.layer_thickness_m = p.post_thickness_mm * kMetresPerMm;
+  // The post's face: h out of the post, u superior, v = u x h.
+  const double sign = p.anterior_face ? 1.0 : -1.0;  // h along sign * X of I
+  PolynomialSurface& s = a.surface;
+  s.chart = PolynomialSurface::Chart::kCartesian;
+  s.R_BS.col(0) = Eigen::Vector3d::UnitY();
+  s.R_BS.col(1) = sign * Eigen::Vector3d::UnitX();
+  s.R_BS.col(2) = s.R_BS.col(0).cross(s.R_BS.col(1));
+  s.p_BoSo_B = Eigen::Vector3d(p.post_ap_mm, p.post_base_si_mm, 0.0) * kMetresPerMm;
+  s.degree = 2;
+  s.coefficients.assign(PolynomialSurface::NumCoefficients(2), 0.0);
+  s.coefficients[PolynomialSurface::Index(1, 0)] = -std::tan(p.post_tilt_deg * kRadPerDeg);
+  s.coefficients[PolynomialSurface::Index(0, 2)] = -0.5 / (p.post_face_radius_mm * kMetresPerMm);
+  const double height = p.post_height_mm * kMetresPerMm,
+               half_width = 0.5 * p.post_width_mm * kMetresPerMm;
+  s.hull.u = {0.0, height, height, 0.0};
+  s.hull.v = {-half_width, -half_width, half_width, half_width};
+  s.hull.UpdateEdges();
+  s.UpdateBounds();
+  return a;
+}
+
+ImplantGeometry BuildParametricImplant(const ParametricImplantParams& params) {
+  const ParametricFemurParams& f = params.femur;
+  if (f.distal_radius_mm < f.posterior_radius_mm) {
     Refuse(
-        "implant.femur.distal_radius_mm must exceed implant.femur.posterior_radius_mm (a "
-        "J-curve)");
+        "implant.femur.distal_radius_mm must be at least implant.femur.posterior_radius_mm (a "
+        "J-curve, or equal: a single radius)");
   }
   if (f.transition_angle_deg >= f.arc_end_deg) {
     Refuse("implant.femur.transition_angle_deg must lie below implant.femur.arc_end_deg");
@@ -353,7 +457,7 @@ ImplantGeometry BuildPcrImplant(const PcrImplantParams& params) {
   g.lateral_low_point_F = Eigen::Vector3d(low.x(), low.y(), +half_sep);
   g.medial_low_point_F = Eigen::Vector3d(low.x(), low.y(), -half_sep);
 
-  const PcrInsertParams& ins = params.insert;
+  const ParametricInsertParams& ins = params.insert;
   g.insert_thickness_m = ins.thickness_mm * kMetresPerMm;
   lateral.surface = BuildPlateau(ins, ins.lateral, "lateral", +half_sep, f, &lateral.fit);
   medial.surface = BuildPlateau(ins, ins.medial, "medial", -half_sep, f, &medial.fit);
@@ -364,6 +468,9 @@ ImplantGeometry BuildPcrImplant(const PcrImplantParams& params) {
   pf.cloud = BuildDome(params.patella, &g.patella_dome_area_m2);
   g.patella_thickness_m = params.patella.thickness_mm * kMetresPerMm;
   g.patella_reference_si_m = params.patella.reference_si_mm * kMetresPerMm;
+  for (const CamPostParams& cp : params.cam_posts) {
+    g.articulations.push_back(BuildCamPost(cp));
+  }
   return g;
 }
 

@@ -1,4 +1,4 @@
-#include "model/implant_pcr.h"
+#include "model/implant_parametric.h"
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
@@ -17,7 +17,7 @@ const Eigen::Vector3d kZero = Eigen::Vector3d::Zero();
 
 // Built once: the default geometry and its reference poses.
 const ImplantGeometry& Default() {
-  static const ImplantGeometry g = BuildPcrImplant(PcrImplantParams{});
+  static const ImplantGeometry g = BuildParametricImplant(ParametricImplantParams{});
   return g;
 }
 const ImplantReferencePoses& Poses() {
@@ -70,7 +70,7 @@ Eigen::Vector3d PatellaOnGroove(const Eigen::Matrix3d& R_FP, double roll, double
   return start + (hi + press) * towards;
 }
 
-TEST(ImplantPcr, LowAndDwellPointsByHand) {
+TEST(ImplantParametric, LowAndDwellPointsByHand) {
   const ImplantGeometry& g = Default();
   // Low point: c_d + R_d (0, -1), c_d = (R_d - R_p)(sin θ_t, cos θ_t) = 20 mm (sin 15°, cos 15°).
   const double x = 20.0 * std::sin(15 * kDeg), y = 20.0 * std::cos(15 * kDeg) - 40.0;
@@ -95,7 +95,7 @@ TEST(ImplantPcr, LowAndDwellPointsByHand) {
   EXPECT_NEAR(p.Height(-15 * kMm, 0.0) / kMm, 70.0 - std::sqrt(70.0 * 70.0 - 225.0), 0.005);
 }
 
-TEST(ImplantPcr, AreaWeightsSumToTheAnalyticAreaOfTheSampledPatches) {
+TEST(ImplantParametric, AreaWeightsSumToTheAnalyticAreaOfTheSampledPatches) {
   const ImplantGeometry& g = Default();
   // Condyle: sum over the two arcs of R_c Δφ (2Ψ (R - R_c) + 2 R_c sin Ψ), Ψ = 30°.
   const double Rc = 25.0, psi = 30 * kDeg;
@@ -121,7 +121,7 @@ TEST(ImplantPcr, AreaWeightsSumToTheAnalyticAreaOfTheSampledPatches) {
   }
 }
 
-TEST(ImplantPcr, FitResidualsAreWithinTheirTolerances) {
+TEST(ImplantParametric, FitResidualsAreWithinTheirTolerances) {
   const ImplantGeometry& g = Default();
   EXPECT_LT(g.Of(ContactRole::kTibiofemoralLateral).fit.rms_residual_m, 0.05 * kMm);
   EXPECT_LT(g.Of(ContactRole::kTibiofemoralMedial).fit.rms_residual_m, 0.05 * kMm);
@@ -134,7 +134,7 @@ TEST(ImplantPcr, FitResidualsAreWithinTheirTolerances) {
   EXPECT_NEAR(t.Height(-90 * kDeg, 10 * kMm) / kMm, 23.0 + 100.0 / 60.0, 0.05);
 }
 
-TEST(ImplantPcr, ReferencePosesPutTheComponentsInTouch) {
+TEST(ImplantParametric, ReferencePosesPutTheComponentsInTouch) {
   const ImplantGeometry& g = Default();
   const ImplantReferencePoses& r = Poses();
   // Femur origin over the insert: x = dwell - low = 2 - 5.176 mm; y = 10 + 20.68 mm.
@@ -171,10 +171,10 @@ TEST(ImplantPcr, ReferencePosesPutTheComponentsInTouch) {
 // The default geometry with half the default cloud spacings, built once.
 const ImplantGeometry& HalfSpacing() {
   static const ImplantGeometry g = [] {
-    PcrImplantParams p;
+    ParametricImplantParams p;
     p.femur.point_spacing_mm /= 2;
     p.patella.point_spacing_mm /= 2;
-    return BuildPcrImplant(p);
+    return BuildParametricImplant(p);
   }();
   return g;
 }
@@ -187,7 +187,7 @@ double RelativeChangeOnHalvingTheSpacing(
   return std::abs(coarse - fine) / fine;
 }
 
-TEST(ImplantPcr, HalvingTheCondyleSpacingChangesTheForceByLessThanTwoPercent) {
+TEST(ImplantParametric, HalvingTheCondyleSpacingChangesTheForceByLessThanTwoPercent) {
   const ImplantReferencePoses& r = Poses();
   // Light (10 N) and heavy (about 1 kN per condyle) loads at extension, and at 90° flexion
   // on the posterior arc (origin R_p + thickness above the plateau, low point then at x = 0).
@@ -210,7 +210,7 @@ TEST(ImplantPcr, HalvingTheCondyleSpacingChangesTheForceByLessThanTwoPercent) {
   EXPECT_LT(change, 0.02);
 }
 
-TEST(ImplantPcr, HalvingTheDomeSpacingChangesTheForceByLessThanTwoPercent) {
+TEST(ImplantParametric, HalvingTheDomeSpacingChangesTheForceByLessThanTwoPercent) {
   const ImplantReferencePoses& r = Poses();
   // 15 N and 1.35 kN on the flange.
   for (double depth_mm : {0.02, 0.2}) {
@@ -224,7 +224,7 @@ TEST(ImplantPcr, HalvingTheDomeSpacingChangesTheForceByLessThanTwoPercent) {
   }
 }
 
-TEST(ImplantPcr, PatellaStaysOnTheTrochleaFromExtensionTo130Degrees) {
+TEST(ImplantParametric, PatellaStaysOnTheTrochleaFromExtensionTo130Degrees) {
   // Roll the reference patella pose about the trochlear axis by the knee flexion (a patella
   // flexing with the knee is the deepest it can go round the groove), then slide it along its
   // own -X until the dome touches: it must find the groove, with the contact inside the hull
@@ -247,7 +247,7 @@ TEST(ImplantPcr, PatellaStaysOnTheTrochleaFromExtensionTo130Degrees) {
   }
 }
 
-TEST(ImplantPcr, BroadPhaseNeverDropsAPointInContact) {
+TEST(ImplantParametric, BroadPhaseNeverDropsAPointInContact) {
   // Random poses about the reference ones (flexion 0..130°, small rotations, ±1 mm): the
   // kernel with its broad phase and without it find the same points and forces.
   const ImplantGeometry& g = Default();
@@ -295,9 +295,9 @@ TEST(ImplantPcr, BroadPhaseNeverDropsAPointInContact) {
   EXPECT_GT(pf_hits, 40);
 }
 
-TEST(ImplantPcr, ConfigDefaultsAreTheStructDefaultsAndEveryKeyIsRead) {
+TEST(ImplantParametric, ConfigDefaultsAreTheStructDefaultsAndEveryKeyIsRead) {
   const Config c = Config::Defaults();
-  const PcrImplantParams a = PcrImplantParamsFromConfig(c), b;
+  const ParametricImplantParams a = ParametricImplantParamsFromConfig(c), b;
   const std::vector<std::pair<double, double>> same = {
       {a.femur.distal_radius_mm, b.femur.distal_radius_mm},
       {a.femur.posterior_radius_mm, b.femur.posterior_radius_mm},
@@ -323,6 +323,10 @@ TEST(ImplantPcr, ConfigDefaultsAreTheStructDefaultsAndEveryKeyIsRead) {
       {a.insert.medial.center_ap_mm, b.insert.medial.center_ap_mm},
       {a.insert.medial.ap_length_mm, b.insert.medial.ap_length_mm},
       {a.insert.medial.ml_width_mm, b.insert.medial.ml_width_mm},
+      {a.insert.lateral.anterior_lip_mm, b.insert.lateral.anterior_lip_mm},
+      {a.insert.lateral.lip_start_mm, b.insert.lateral.lip_start_mm},
+      {a.insert.medial.anterior_lip_mm, b.insert.medial.anterior_lip_mm},
+      {a.insert.medial.lip_start_mm, b.insert.medial.lip_start_mm},
       {a.trochlea.axis_ap_mm, b.trochlea.axis_ap_mm},
       {a.trochlea.axis_si_mm, b.trochlea.axis_si_mm},
       {a.trochlea.sulcus_radius_mm, b.trochlea.sulcus_radius_mm},
@@ -351,16 +355,102 @@ TEST(ImplantPcr, ConfigDefaultsAreTheStructDefaultsAndEveryKeyIsRead) {
     }
     in_file.insert(path);
   }
-  for (const std::string& k : PcrImplantParamKeys()) read.insert(k);
+  for (const std::string& k : ParametricImplantParamKeys(c)) read.insert(k);
   EXPECT_EQ(in_file, read);
   EXPECT_EQ(read.size(), same.size() + 1);  // + implant.type
 }
 
-TEST(ImplantPcr, OutOfRangeParameterIsAConfigErrorNamingTheKey) {
+// The cam meets the post at the flexion a hand calculation gives. The femur turns about its
+// origin (flexion = rotation about +Z of the insert) held at p0 in the insert frame; the cam's
+// most anterior point, p0.x + c_x cos θ - c_y sin θ + r, reaches the flat posterior face at
+// x = post_ap: with A = c_x, B = -c_y, C = post_ap - p0.x - r, A cos θ + B sin θ = C gives
+// θ* = atan2(B, A) - acos(C / sqrt(A² + B²)) (the root below the cam's most anterior angle).
+// The discrete cloud's circumferential spacing (0.107 rad at r = 7 mm) puts its most anterior
+// point up to r (1 - cos(0.054)) = 0.010 mm behind the circle: 0.05 deg at this geometry.
+TEST(ImplantParametric, TheCamMeetsThePostAtTheHandCalculatedFlexion) {
+  CamPostParams p;  // the PS defaults of the struct: post face at 2 mm, cam at (-12, -6) mm
+  const Articulation a = BuildCamPost(p);
+  EXPECT_EQ(a.name, "cam_post");
+  EXPECT_EQ(a.role, ContactRole::kCamPost);
+  const Eigen::Vector3d p0(-3.0 * kMm, 30.0 * kMm, 0.0);
+  auto depth = [&](double theta) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return DeepestPenetration(a.cloud, a.surface, R, p0);
+  };
+  const double A = p.cam_ap_mm, B = -p.cam_si_mm, C = p.post_ap_mm - p0.x() / kMm - p.cam_radius_mm;
+  const double expected =
+      std::atan2(B, A) + (A < 0 ? 2 * M_PI : 0) - std::acos(C / std::hypot(A, B));
+  // The flexion of first contact by bisection on the deepest penetration (negative before).
+  double lo = 0.0, hi = 120.0 * kDeg;
+  ASSERT_LT(depth(lo), 0.0);
+  ASSERT_GT(depth(hi), 0.0);
+  for (int it = 0; it < 50; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (depth(mid) > 0.0 ? hi : lo) = mid;
+  }
+  EXPECT_NEAR(lo / kDeg, std::remainder(expected, 2 * M_PI) / kDeg, 0.06);
+  EXPECT_GT(lo / kDeg, 30.0);  // a real engagement, not contact from the start
+  // The contact point lies on the face, within the post's height.
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(hi + 2 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  ContactScratch scratch(a.cloud);
+  const ContactResult r = EvaluateContact(a.cloud, a.surface, Uhmwpe(a.layer_thickness_m), R, p0,
+                                          kZero, kZero, scratch);
+  ASSERT_GT(r.points_in_contact, 0);
+  EXPECT_NEAR(r.mean_contact_point_B.x(), p.post_ap_mm * kMm, 0.5 * kMm);  // the points in it
+  EXPECT_LT(r.force_on_cloud_B.x(), 0.0);  // the post pushes the cam (the femur) posteriorly
+}
+
+// The post's force for a sphere pressed by d into a face rounded coronally with radius R_c
+// (a parabolic cylinder about the SI axis): the elastic foundation's force is K times the
+// overlap volume, K ∫ (d - α u² - β v²) dA over the ellipse where it is positive, with
+// α = 1 / (2 R_s) and β = (1 / R_s + 1 / R_c) / 2: F = K π d² / (2 sqrt(α β)). Hand value for
+// R_s = 10 mm, R_c = 20 mm, d = 0.05 mm; the paraboloid and projected-area approximations are
+// O(d / R_s) = 0.5 %.
+TEST(ImplantParametric, ThePostForceOfASphereOnACylindricalFaceIsTheHandValue) {
+  CamPostParams p;
+  p.post_face_radius_mm = 20.0;
+  const Articulation post = BuildCamPost(p);
+  const double Rs = 10.0 * kMm, d = 0.05 * kMm, Rc = 20.0 * kMm, spacing = 0.02 * kMm;
+  // A spherical cap about -X of the insert (towards the posterior face), 8 deg half-angle,
+  // on rings of equal polar step, each ring's exact area shared by its points.
+  PointCloud sphere;
+  const double cap = 8.0 * kDeg;
+  const int rings = static_cast<int>(std::ceil(Rs * cap / spacing));
+  for (int j = 0; j < rings; ++j) {
+    const double a0 = cap * j / rings, a1 = cap * (j + 1) / rings, al = 0.5 * (a0 + a1);
+    const double ring = 2 * M_PI * Rs * Rs * (std::cos(a0) - std::cos(a1));
+    const int n = std::max(3, static_cast<int>(std::ceil(2 * M_PI * Rs * std::sin(al) / spacing)));
+    for (int k = 0; k < n; ++k) {
+      const double b = 2 * M_PI * (k + 0.5) / n;
+      sphere.Add(Rs * std::cos(al), Rs * std::sin(al) * std::cos(b),
+                 Rs * std::sin(al) * std::sin(b), ring / n);
+    }
+  }
+  sphere.SortIntoBlocks();
+  // Sphere centre Rs - d behind the face, mid-height of the post, on its ML centre.
+  const Eigen::Vector3d centre(p.post_ap_mm * kMm - Rs + d,
+                               (p.post_base_si_mm + 0.5 * p.post_height_mm) * kMm, 0.0);
+  // The cap points towards +X (the face): the cloud frame is the insert's, shifted.
+  const ContactMaterial m = Uhmwpe(post.layer_thickness_m);
+  ContactScratch scratch(sphere);
+  const ContactResult r =
+      EvaluateContact(sphere, post.surface, m, kI, centre, kZero, kZero, scratch);
+  const double alpha = 1.0 / (2 * Rs), beta = 0.5 * (1.0 / Rs + 1.0 / Rc);
+  const double expected =
+      m.foundation_modulus_N_per_m3 * M_PI * d * d / (2 * std::sqrt(alpha * beta));
+  EXPECT_NEAR(r.normal_force_N, expected, 0.01 * expected);
+  EXPECT_NEAR(r.force_on_cloud_B.x(), -expected, 0.01 * expected);  // pushed posteriorly, out
+  EXPECT_NEAR(r.max_depth_m, d, 1e-3 * d);
+  // The layer is the post's thickness, as the data file says.
+  EXPECT_DOUBLE_EQ(post.layer_thickness_m, p.post_thickness_mm * kMm);
+}
+
+TEST(ImplantParametric, OutOfRangeParameterIsAConfigErrorNamingTheKey) {
   Config c = Config::Defaults();
   c.Set("implant.femur.distal_radius_mm=5");
   try {
-    PcrImplantParamsFromConfig(c);
+    ParametricImplantParamsFromConfig(c);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("implant.femur.distal_radius_mm"), std::string::npos)
@@ -368,12 +458,12 @@ TEST(ImplantPcr, OutOfRangeParameterIsAConfigErrorNamingTheKey) {
   }
 }
 
-TEST(ImplantPcr, FitBeyondToleranceIsRefusedNamingTheParameters) {
-  PcrImplantParams p;
+TEST(ImplantParametric, FitBeyondToleranceIsRefusedNamingTheParameters) {
+  ParametricImplantParams p;
   p.insert.fit_degree = 2;
   p.insert.fit_tolerance_mm = 0.001;
   try {
-    BuildPcrImplant(p);
+    BuildParametricImplant(p);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     const std::string what = e.what();
@@ -382,16 +472,16 @@ TEST(ImplantPcr, FitBeyondToleranceIsRefusedNamingTheParameters) {
   }
 }
 
-TEST(ImplantPcr, InconsistentParametersAreRefused) {
-  PcrImplantParams p;
+TEST(ImplantParametric, InconsistentParametersAreRefused) {
+  ParametricImplantParams p;
   p.femur.distal_radius_mm = 18.0;  // below the posterior radius
-  EXPECT_THROW(BuildPcrImplant(p), ConfigError);
-  p = PcrImplantParams{};
+  EXPECT_THROW(BuildParametricImplant(p), ConfigError);
+  p = ParametricImplantParams{};
   p.insert.lateral.coronal_radius_mm = 20.0;  // tighter than the 25 mm condyle
-  EXPECT_THROW(BuildPcrImplant(p), ConfigError);
-  p = PcrImplantParams{};
+  EXPECT_THROW(BuildParametricImplant(p), ConfigError);
+  p = ParametricImplantParams{};
   p.patella.thickness_mm = 5.0;  // below the cap height
-  EXPECT_THROW(BuildPcrImplant(p), ConfigError);
+  EXPECT_THROW(BuildParametricImplant(p), ConfigError);
 }
 
 }  // namespace

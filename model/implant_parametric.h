@@ -1,6 +1,8 @@
-// (named design parameters, mm and deg) => contact geometry of a posterior-cruciate-retaining
-// (PCR / CR) total knee: femoral condyle point clouds, insert plateau surfaces, the trochlear
-// groove surface and the patellar dome point cloud (MODEL.md §6; docs/contact.md).
+// (named design parameters, mm and deg) => contact geometry of a parametric total knee of any
+// family of MODEL.md §6 (docs/implants.md): femoral condyle point clouds, insert plateau
+// surfaces (with an optional raised anterior lip), the trochlear groove surface, the patellar
+// dome point cloud, and the cam-post pairs of the stabilised families (docs/contact.md). The
+// families differ in their data (data/implants/<family>.toml), not in code.
 //
 // Frames (docs/frames.md; right knee, X anterior, Y superior, Z lateral):
 //   femur F   origin at the centre of the posterior condylar (flexion-facet) arcs, midway
@@ -35,6 +37,22 @@
 // with a parabolic sulcus of curvature radius R_g at its floor; hull the rectangle
 // [angle_start, angle_end] x [-half_width, half_width]; least-squares polynomial of fit_degree.
 //
+// Anterior lip (PCS / ultra-congruent): the plateau height gains
+//   lip(dx) = H s(t)^2 (3 - 2 s(t)),  t = (dx - x_lip) / (a_front - x_lip), s = clamp(t, 0, 1),
+// anterior of x_lip (dx from the dwell point; a_front the outline's anterior end), H the lip's
+// height at the outline's anterior edge: a smoothstep rise, tangent to the dish where it starts.
+//
+// Cam-post pair (PS, ACL-substituting). The post's face is a Cartesian chart in a frame S on
+// the insert whose height axis points out of the post (posterior face: -X of I; anterior face:
+// +X of I), u superior (Y of I) and v = u x h: with the face's base at (post_ap, post_base_si,
+// 0) in I,
+//   P(u, v) = -tan(tilt) u - v^2 / (2 R_face),   hull [0, height] x [-width/2, width/2],
+// exact in degree 2 (tilt + leans the face towards the post's inside going up; R_face = inf a
+// flat face). The cam is a cylinder of radius r and ML width w about an ML axis through
+// (cam_ap, cam_si) in F, sampled over its whole circumference on a (circumferential x ML) grid
+// of the given spacing, each point carrying its cell's exact area r dθ dz. The post is solid
+// polyethylene: its foundation layer is the post's AP thickness.
+//
 // Patellar dome. Spherical cap of radius R and base diameter D, apex at (-thickness, 0, 0) in P,
 // sampled in rings of equal polar-angle step with each ring's exact area shared by its points.
 #pragma once
@@ -52,7 +70,7 @@
 namespace genu {
 
 // Defaults: a mid-size CR design within the published ranges listed in docs/contact.md.
-struct PcrFemurParams {
+struct ParametricFemurParams {
   double distal_radius_mm = 40.0;        // R_d, sagittal radius of the distal facet
   double posterior_radius_mm = 20.0;     // R_p, sagittal radius of the posterior (flexion) facet
   double transition_angle_deg = 15.0;    // θ_t, from the distal low point going posteriorly
@@ -64,8 +82,10 @@ struct PcrFemurParams {
   double point_spacing_mm = 0.75;        // grid spacing of the cloud
 };
 
-struct PcrPlateauParams {
+struct ParametricPlateauParams {
   double sagittal_radius_mm = 70.0;  // R_is (low-conformity CR)
+  double anterior_lip_mm = 0.0;      // H, lip height at the outline's anterior edge (0: none)
+  double lip_start_mm = 10.0;        // x_lip, anterior of the dwell point
   double coronal_radius_mm = 32.5;   // R_ic (coronal conformity 1.3 with R_c = 25 mm)
   double dwell_ap_mm = 2.0;          // AP position of the dwell point in I
   double center_ap_mm = 0.0;         // AP centre of the plateau outline in I
@@ -73,14 +93,14 @@ struct PcrPlateauParams {
   double ml_width_mm = 30.0;         // outline width, centred on the dwell point's z
 };
 
-struct PcrInsertParams {
+struct ParametricInsertParams {
   double thickness_mm = 10.0;  // polyethylene under the dwell points
-  PcrPlateauParams lateral, medial;
+  ParametricPlateauParams lateral, medial;
   int fit_degree = 4;
   double fit_tolerance_mm = 0.05;  // largest accepted RMS fit residual
 };
 
-struct PcrTrochleaParams {
+struct ParametricTrochleaParams {
   double axis_ap_mm = 8.0;  // chart axis position in F
   double axis_si_mm = 6.0;
   double sulcus_radius_mm = 23.0;          // R_t, distal arc of the groove floor
@@ -93,7 +113,7 @@ struct PcrTrochleaParams {
   double fit_tolerance_mm = 0.05;
 };
 
-struct PcrPatellaParams {
+struct ParametricPatellaParams {
   double dome_radius_mm = 22.0;  // R
   double diameter_mm = 35.0;     // D, base of the cap
   double thickness_mm = 9.0;     // resection plane to apex
@@ -102,21 +122,48 @@ struct PcrPatellaParams {
                                   // by a 45-55 mm patellar ligament (docs/reference_subject.md)
 };
 
-struct PcrImplantParams {
-  PcrFemurParams femur;
-  PcrInsertParams insert;
-  PcrTrochleaParams trochlea;
-  PcrPatellaParams patella;
+// One cam-post pair (implant.cam_post.<name>: "posterior" makes channel prefix "cam_post",
+// any other name N makes "N_cam_post").
+struct CamPostParams {
+  std::string name = "posterior";
+  bool anterior_face = false;        // the cam meets the post's anterior face (ACL substitute)
+  double post_ap_mm = 2.0;           // the face's AP position at its base, insert frame
+  double post_base_si_mm = 8.0;      // the face's base height, insert frame
+  double post_height_mm = 18.0;      // the face's SI extent from its base
+  double post_width_mm = 16.0;       // ML
+  double post_tilt_deg = 0.0;        // + leans the face into the post going up
+  double post_face_radius_mm = 1e9;  // coronal radius of the face (1e9: flat)
+  double post_thickness_mm = 12.0;   // AP: the foundation layer under the face
+  double cam_ap_mm = -12.0;          // cam axis, femur frame
+  double cam_si_mm = -6.0;
+  double cam_radius_mm = 7.0;
+  double cam_width_mm = 16.0;
+  double cam_point_spacing_mm = 0.75;
 };
 
-// Reads every "implant.femur|insert|trochlea|patella.*" key (range-checked) after checking
-// implant.type = "pcr". Placement and material keys are read by the model builder.
-PcrImplantParams PcrImplantParamsFromConfig(const Config& config);
-// The keys PcrImplantParamsFromConfig reads, for checks that the data file has no stray keys.
-std::vector<std::string> PcrImplantParamKeys();
+struct ParametricImplantParams {
+  ParametricFemurParams femur;
+  ParametricInsertParams insert;
+  ParametricTrochleaParams trochlea;
+  ParametricPatellaParams patella;
+  std::vector<CamPostParams> cam_posts;
+};
+
+// The channel prefix of a cam-post pair.
+std::string CamPostChannel(const std::string& name);
+// The cam-post pair's articulation alone (for tests and the mesh path).
+Articulation BuildCamPost(const CamPostParams& p);
+
+// Reads every "implant.femur|insert|trochlea|patella|cam_post.*" key (range-checked) of a
+// parametric family (any implant.type but "mesh"). Placement and material keys are read by
+// the model builder.
+ParametricImplantParams ParametricImplantParamsFromConfig(const Config& config);
+// The keys ParametricImplantParamsFromConfig reads from `config`, for checks that the data file
+// has no stray keys.
+std::vector<std::string> ParametricImplantParamKeys(const Config& config);
 
 // Throws ConfigError naming the parameters when they describe no valid geometry or a fit
 // misses its tolerance.
-ImplantGeometry BuildPcrImplant(const PcrImplantParams& params);
+ImplantGeometry BuildParametricImplant(const ParametricImplantParams& params);
 
 }  // namespace genu
