@@ -2,6 +2,8 @@
 // knee bend, on the embedded reference subject and PCR implant.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "engine/forward.h"
 #include "engine/simulate.h"
 #include "model/config.h"
@@ -67,5 +69,28 @@ void BM_DeepKneeBendTo60(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DeepKneeBendTo60)->Unit(benchmark::kSecond)->Iterations(3);
+
+// The default deep knee bend to 120 deg with each implant family (docs/implants.md): the
+// target is at most 1.5 times the PCR's time, the ratio read from one run of this benchmark.
+const char* const kFamilies[] = {"pcr", "ps", "pcs", "bcs", "bcr", "medial_pivot"};
+void BM_FamilyDeepKneeBend(benchmark::State& state) {
+  const std::string family = kFamilies[state.range(0)];
+  genu::Config c = genu::Config::Defaults();
+  c.Set("implant.type=\"" + family + "\"");
+  const genu::Model model = genu::BuildModel(c);
+  state.SetLabel(family);
+  for (auto _ : state) {
+    const genu::SimulationResult r = genu::Simulate(model);
+    benchmark::DoNotOptimize(r.outcomes.data());
+    state.counters["completed"] = r.status == genu::RunStatus::kCompleted;
+    state.counters["rhs"] = static_cast<double>(r.stats.rhs_evaluations);
+    state.counters["steps"] = static_cast<double>(r.stats.steps);
+  }
+}
+BENCHMARK(BM_FamilyDeepKneeBend)
+    ->ArgName("family")
+    ->DenseRange(0, 5)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3);
 
 }  // namespace

@@ -218,5 +218,73 @@ range = [-4.0, 4.0]
   EXPECT_EQ(grid[44], (std::vector<double>{5.0, 4.0, 8.0}));
 }
 
+// A categorical factor: string levels over a string key. The family switches the implant's
+// template before the numeric slope applies (so each family gets each slope), the result file
+// names the levels, and the layout holds the PS's cam-post outcome, NaN for the PCR.
+TEST(SweepSpec, ACategoricalFactorVariesTheFamilyAndTheFileNamesItsLevels) {
+  const std::string text = R"(
+[sweep]
+name = "families"
+design = "full_factorial"
+output = "outcomes"
+[sweep.set]
+"activity.end_flexion_deg" = 70.0
+"activity.duration_s" = 1.5
+"activity.blend_s" = 0.2
+[sweep.factors."implant.type"]
+values = ["pcr", "ps"]
+[sweep.factors."implant.placement.tibial_slope_deg"]
+values = [1.0, 3.0]
+)";
+  const SweepSpec spec = ParseSweepSpec(text, "families.toml", "");
+  ASSERT_EQ(spec.factors.size(), 2u);
+  // Factors in path order: the slope, then the family (the last varies fastest).
+  EXPECT_TRUE(spec.factors[0].labels.empty());
+  EXPECT_EQ(spec.factors[1].labels, (std::vector<std::string>{"pcr", "ps"}));
+  const auto rows = spec.Variants();
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[3], (std::vector<double>{3.0, 1.0}));  // the PS at 3 deg
+  const Config variant = spec.VariantConfig(spec.BaseConfig(), rows[1]);
+  EXPECT_EQ(variant.String("implant.type"), "ps");
+  EXPECT_EQ(variant.Number("implant.placement.tibial_slope_deg"), 1.0);  // not the PS's 0
+  EXPECT_TRUE(variant.Has("implant.cam_post.posterior.post_ap_mm"));
+
+  const std::string out = TempPath("families.h5");
+  SweepOptions o;
+  o.output = out;
+  o.threads = 2;
+  const SweepSummary summary = RunSweep(spec, o);
+  EXPECT_EQ(summary.progress.done, 4u);
+  EXPECT_EQ(summary.progress.failed, 0u);
+  const SweepContents c = ReadSweepFile(out);
+  EXPECT_EQ(c.header.Labels(1), (std::vector<std::string>{"pcr", "ps"}));
+  EXPECT_TRUE(c.header.Labels(0).empty());
+  EXPECT_EQ(c.header.FactorText(3, 1), "ps");
+  EXPECT_EQ(c.header.FactorText(3, 0), "3");
+  const auto& names = c.header.layout.outcome_names;
+  const auto it = std::find(names.begin(), names.end(), "peak_cam_post_force_N");
+  ASSERT_NE(it, names.end());
+  const size_t k = static_cast<size_t>(it - names.begin());
+  EXPECT_TRUE(std::isnan(c.outcomes[0][k]));  // the PCR has no cam-post
+  EXPECT_GE(c.outcomes[3][k], 0.0);           // the PS's is recorded
+
+  // A sampled design cannot draw a family, and a string level needs a string key.
+  for (const auto& [bad, rule] : std::vector<std::pair<std::string, std::string>>{
+           {"design = \"latin_hypercube\"\nsamples = 4\n[sweep.factors.\"implant.type\"]\n"
+            "values = [\"pcr\", \"ps\"]\n",
+            "a categorical factor needs design full_factorial or list"},
+           {"[sweep.factors.\"implant.placement.tibial_slope_deg\"]\nvalues = [\"steep\"]\n",
+            "not a string key"},
+           {"[sweep.factors.\"implant.type\"]\nvalues = [\"pcr\", \"pcr\"]\n",
+            "\"pcr\" is listed twice"}}) {
+    try {
+      ParseSweepSpec("[sweep]\nname = \"x\"\n" + bad, "bad.toml", "").BaseConfig();
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(rule), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace genu
