@@ -38,9 +38,21 @@ bool Retained(const Config& c, LigamentStructure s) {
   return true;
 }
 
+// An implant from meshes keeps its family's rule: the family's template fixes what it resects.
+void CheckMeshFamilyRule(const Config& c) {
+  if (c.String("implant.type") != "mesh") return;
+  const std::string family = c.String("implant.family");
+  for (const char* s : {"acl", "pcl", "mcl", "lcl"}) {
+    const std::string path = std::string("implant.retained_ligaments.") + s;
+    c.CheckFixed(path, Config::TemplateFileOf(path, family),
+                 " for implant.family = \"" + family + "\"");
+  }
+}
+
 }  // namespace
 
 void ReadSoftTissue(const Config& c, Model& m) {
+  CheckMeshFamilyRule(c);
   for (const std::string& name : c.Children("subject.ligaments")) {
     const std::string p = "subject.ligaments." + name;
     const LigamentStructure structure = ParseStructure(c, p + ".ligament");

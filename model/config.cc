@@ -238,7 +238,33 @@ std::string Config::TemplateFileOf(std::string_view path) const {
     const auto type = entries_.find(prefix + "type");
     const std::string* name =
         type == entries_.end() ? nullptr : std::get_if<std::string>(&type->second.value);
-    const Template* t = name ? FindTemplate(s.section, *name) : nullptr;
+    return name ? TemplateFileOf(path, *name) : "";
+  }
+  return "";
+}
+
+std::vector<std::string> Config::TemplateTypes(std::string_view section) {
+  std::vector<std::string> out;
+  for (const Template& t : Templates()) {
+    if (t.section == section) out.push_back(t.type);
+  }
+  return out;
+}
+
+bool Config::CheckFixed(std::string_view path, const std::string& file,
+                        const std::string& context) const {
+  const KeyDeclaration* k = DeclarationOf(path, file);
+  if (!k || !k->fixed || k->file != file || Text(path) == k->default_text) return true;
+  Problem(path, "fixed at " + k->default_text + " by " + k->file + context +
+                    (k->meaning.empty() ? "" : " (" + k->meaning + ")"));
+  return false;
+}
+
+std::string Config::TemplateFileOf(std::string_view path, std::string_view type) {
+  for (const TemplatedSection& s : kTemplatedSections) {
+    const std::string prefix = std::string(s.section) + ".";
+    if (path.substr(0, prefix.size()) != prefix) continue;
+    const Template* t = FindTemplate(s.section, type);
     if (!t) return "";
     // The most derived template that declares the key (a family's file that only changes a
     // value leaves the declaration to the template it extends).
@@ -539,13 +565,7 @@ bool Config::Bool(std::string_view path) const {
   const bool* b = std::get_if<bool>(&e.value);
   if (!b) return Fail<bool>(path, "expected a boolean, got " + WithArticle(e.value));
   // A value the template fixes (a family's resected ligament): another one is refused.
-  const std::string file = TemplateFileOf(path);
-  const KeyDeclaration* k = DeclarationOf(path, file);
-  if (k && k->fixed && k->file == file && Text(path) != k->default_text) {
-    Problem(path, "fixed at " + k->default_text + " by " + k->file +
-                      (k->meaning.empty() ? "" : " (" + k->meaning + ")"));
-    return !*b;
-  }
+  if (!CheckFixed(path, TemplateFileOf(path))) return !*b;
   return *b;
 }
 

@@ -104,6 +104,14 @@ class Config {
   // The embedded template that declares `path` in this configuration: that of its section's
   // type (implant.type, activity.type) for a templated section, "" otherwise.
   std::string TemplateFileOf(std::string_view path) const;
+  // The same for a given type of the path's section (the chain of templates it extends).
+  static std::string TemplateFileOf(std::string_view path, std::string_view type);
+  // The types of a templated section's embedded templates ("pcr", "ps", ..., "mesh").
+  static std::vector<std::string> TemplateTypes(std::string_view section);
+  // Whether `path` holds the value `file` fixes ([fixed], model/key_schema.h), or `file` fixes
+  // none; a Problem naming the file (and `context`) otherwise.
+  bool CheckFixed(std::string_view path, const std::string& file,
+                  const std::string& context = "") const;
   const std::vector<std::string>& notices() const { return notices_; }
 
  private:

@@ -24,6 +24,10 @@ std::vector<Articulation> StandardArticulations() {
   return a;
 }
 
+std::string CamPostChannel(const std::string& name) {
+  return name == "posterior" ? "cam_post" : name + "_cam_post";
+}
+
 const Articulation& ImplantGeometry::Of(ContactRole role) const {
   for (const Articulation& a : articulations) {
     if (a.role == role) return a;

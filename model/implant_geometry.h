@@ -58,6 +58,10 @@ struct ImplantGeometry {
   double LayerThickness_m(const Articulation& a) const;
 };
 
+// The channel prefix of the cam-post pair implant.cam_post.<name>: "cam_post" for the
+// posterior one, "<name>_cam_post" for any other (the BCS's "anterior_cam_post").
+std::string CamPostChannel(const std::string& name);
+
 // The lateral and medial condyles on their plateaus (femur on insert) and the dome on the
 // trochlea (patella on femur), empty, for a builder to fill.
 std::vector<Articulation> StandardArticulations();

@@ -73,9 +73,13 @@ MeshImplantParams MeshImplantParamsFromConfig(const Config& c) {
   }
   MeshImplantParams p;
   p.family = c.String("implant.family");
-  if (p.family != "pcr") {
+  std::vector<std::string> families = Config::TemplateTypes("implant");
+  families.erase(std::remove(families.begin(), families.end(), "mesh"), families.end());
+  if (std::find(families.begin(), families.end(), p.family) == families.end()) {
+    std::string valid;
+    for (const std::string& f : families) valid += (valid.empty() ? "" : ", ") + f;
     throw ConfigError(c.entries().at("implant.family").source + ": implant.family = \"" + p.family +
-                      "\": only \"pcr\" (ACL resected, PCL retained) is implemented");
+                      "\": not a parametric family (valid: " + valid + ")");
   }
   const auto fail = [&c](const std::string& key, const std::string& rule) {
     throw ConfigError(c.entries().at(key).source + ": " + key + " = " + c.Text(key) + ": " + rule);
@@ -120,6 +124,31 @@ MeshImplantParams MeshImplantParamsFromConfig(const Config& c) {
   p.patella_file = FileKey(c, "implant.patella.stl_file", true);
   p.patella_spacing_mm = c.Number("implant.patella.point_spacing_mm");
   p.patella_reference_si_mm = c.Number("implant.patella.reference_si_mm");
+  for (const std::string& name : c.Children("implant.cam_post")) {
+    const std::string k = "implant.cam_post." + name + ".";
+    MeshImplantParams::CamPost cp;
+    cp.name = name;
+    cp.cam_file = FileKey(c, k + "cam_stl_file", false);
+    cp.post_file = FileKey(c, k + "post_stl_file", false);
+    if (cp.cam_file.empty() && cp.post_file.empty()) continue;  // the family has no such pair
+    if (cp.cam_file.empty() || cp.post_file.empty()) {
+      const MeshFileKey& missing = cp.cam_file.empty() ? cp.cam_file : cp.post_file;
+      throw ConfigError(missing.source + ": " + missing.key +
+                        " = \"\": a cam-post pair needs both its cam's and its post's file");
+    }
+    const std::string face = c.String(k + "post_face");
+    if (face != "posterior" && face != "anterior") {
+      fail(k + "post_face", "must be \"posterior\" or \"anterior\"");
+    }
+    cp.anterior_face = face == "anterior";
+    cp.spacing_mm = c.Number(k + "point_spacing_mm");
+    cp.post_thickness_mm = c.Number(k + "post_thickness_mm");
+    cp.fit_degree = integer(k + "fit_degree");
+    cp.fit_tolerance_mm = c.Number(k + "fit_tolerance_mm");
+    cp.fit_max_residual_mm = c.Number(k + "fit_max_residual_mm");
+    cp.max_slope_deg = c.Number(k + "max_slope_deg");
+    p.cam_posts.push_back(cp);
+  }
   return p;
 }
 
@@ -251,6 +280,59 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
                                " above its rim; expected a button");
   }
   g.patella_reference_si_m = p.patella_reference_si_mm * kMetresPerMm;
+
+  // Cam-post pairs: the cam in F, the post's face in I.
+  for (const MeshImplantParams::CamPost& cp : p.cam_posts) {
+    Articulation a;
+    a.name = CamPostChannel(cp.name);
+    a.role = ContactRole::kCamPost;
+    a.cloud_body = kFemur;
+    a.surface_body = kInsert;
+    const double s = cp.spacing_mm * kMetresPerMm;
+    const TriangleMesh cam_F = Transformed(ReadMesh(cp.cam_file, p), out.femur);
+    a.cloud = BinnedCloud(SubTriangleSamples(cam_F, 0.5 * s), s);
+    a.cloud.SortIntoBlocks();
+    const TriangleMesh post_I = Transformed(ReadMesh(cp.post_file, p), out.insert);
+    std::vector<Sample> face = SubTriangleSamples(post_I, 0.5 * s);
+    const Eigen::Vector3d out_of_post = (cp.anterior_face ? 1.0 : -1.0) * Eigen::Vector3d::UnitX();
+    // The outward normals are the file's (STL winds facets counter-clockwise seen from
+    // outside): a whole post has faces both ways, so no orientation can be inferred from sums.
+    const double cos_max = std::cos(cp.max_slope_deg * kRadPerDeg);
+    face.erase(std::remove_if(face.begin(), face.end(),
+                              [&](const Sample& x) { return x.normal.dot(out_of_post) < cos_max; }),
+               face.end());
+    if (face.size() < 50) {
+      Refuse(cp.post_file, "only " + std::to_string(face.size()) + " samples face " +
+                               (cp.anterior_face ? "anteriorly" : "posteriorly") +
+                               " within implant.cam_post." + cp.name + ".max_slope_deg");
+    }
+    Eigen::Matrix3d R_IS;
+    R_IS.col(0) = Eigen::Vector3d::UnitY();
+    R_IS.col(1) = out_of_post;
+    R_IS.col(2) = R_IS.col(0).cross(R_IS.col(1));
+    Eigen::Vector3d origin(0.0, std::numeric_limits<double>::infinity(), 0.0);
+    for (const Sample& x : face) {
+      origin.x() += x.p.x() / face.size();
+      origin.y() = std::min(origin.y(), x.p.y());
+    }
+    std::vector<double> us, vs, hs;
+    for (const Sample& x : face) {
+      const Eigen::Vector3d q = R_IS.transpose() * (x.p - origin);
+      us.push_back(q.x());
+      vs.push_back(q.z());
+      hs.push_back(q.y());
+    }
+    a.surface = MakeSurface(PolynomialSurface::Chart::kCartesian, origin, us, vs, hs, cp.fit_degree,
+                            HullOf(us, vs, cp.post_file), cp.post_file, &a.fit);
+    a.surface.R_BS = R_IS;
+    const std::string k = "implant.cam_post." + cp.name + ".";
+    CheckFit(
+        {&cp.post_file, cp.name + " post face", k + "fit_tolerance_mm", k + "fit_max_residual_mm",
+         cp.fit_tolerance_mm * kMetresPerMm, cp.fit_max_residual_mm * kMetresPerMm},
+        a.fit, cp.fit_degree, k + "fit_degree");
+    a.layer_thickness_m = cp.post_thickness_mm * kMetresPerMm;
+    g.articulations.push_back(std::move(a));
+  }
   return out;
 }
 

@@ -31,6 +31,13 @@
 // and each cube becomes one point: the sample nearest to the cube's area-weighted mean, with the
 // summed area. Deterministic, no random numbers; the areas sum to the mesh area exactly.
 //
+// Cam-post pairs. The cam's file is sampled into a cloud in F like the condyles; the post's
+// file gives the face: the samples whose outward normal (from the facets' winding, as STL
+// defines it) lies within max_slope of the face's
+// direction (posterior face: -X of I; anterior: +X), fitted h = P(u, v) in the parametric
+// post's chart (model/implant_parametric.h: h out of the post, u superior) about the face
+// samples' mean AP position and lowest height, bounded by their hull.
+//
 // Fits. A plateau is h = P(u, v) with u = x_I - x_0, v = z_I - z_0, h = y_I - y_0 about its lowest
 // vertex (x_0, y_0, z_0); the trochlea is r = P(θ, z) in the PCR's cylindrical chart about the
 // ML axis through (axis_ap, axis_si) in F, fitted to the samples inside [angle_start, angle_end]
@@ -86,6 +93,17 @@ struct MeshImplantParams {
   MeshFileKey patella_file;
   double patella_spacing_mm = 0.4;
   double patella_reference_si_mm = 11.0;
+
+  // Cam-post pairs (implant.cam_post.<name>, a stabilised family's): both files or neither.
+  struct CamPost {
+    std::string name;
+    bool anterior_face = false;
+    MeshFileKey cam_file, post_file;
+    double spacing_mm = 0.75, post_thickness_mm = 12.0;
+    int fit_degree = 4;
+    double fit_tolerance_mm = 0.05, fit_max_residual_mm = 0.25, max_slope_deg = 45.0;
+  };
+  std::vector<CamPost> cam_posts;
 };
 
 // Reads the implant.* keys of the mesh template (range-checked, files resolved) after checking

@@ -375,10 +375,6 @@ std::vector<std::string> ParametricImplantParamKeys(const Config& config) {
   return keys;
 }
 
-std::string CamPostChannel(const std::string& name) {
-  return name == "posterior" ? "cam_post" : name + "_cam_post";
-}
-
 Articulation BuildCamPost(const CamPostParams& p) {
   const std::string key = "implant.cam_post." + p.name + ".";
   const double r = p.cam_radius_mm * kMetresPerMm, w = p.cam_width_mm * kMetresPerMm;

@@ -149,8 +149,6 @@ struct ParametricImplantParams {
   std::vector<CamPostParams> cam_posts;
 };
 
-// The channel prefix of a cam-post pair.
-std::string CamPostChannel(const std::string& name);
 // The cam-post pair's articulation alone (for tests and the mesh path).
 Articulation BuildCamPost(const CamPostParams& p);
 

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "engine/contact.h"
+#include "model/implant_parametric.h"
 #include "model/model_builder.h"
 #include "model/stl.h"
 #include "tests/shared_data.h"
@@ -118,6 +119,38 @@ TriangleMesh SyntheticButton_P() {
   return mesh;
 }
 
+// The PS's cam-post as meshes, the parametric defaults' shapes (model/implant_parametric.h,
+// CamPostParams): a cylinder of radius 7 mm and width 16 mm about the ML axis through
+// (-12, -6) mm of F; a post whose posterior face is the plane x = 2 mm from y = 8 to 26 mm,
+// 16 mm wide, with its top and anterior faces (which the face's normal filter must leave out).
+TriangleMesh SyntheticCam_F() {
+  TriangleMesh mesh;
+  auto p = [](double th, double z) {
+    return Eigen::Vector3d(-12 * kMm + 7 * kMm * std::cos(th), -6 * kMm + 7 * kMm * std::sin(th),
+                           z);
+  };
+  auto n = [](double th, double) { return Eigen::Vector3d(std::cos(th), std::sin(th), 0.0); };
+  AddGrid(mesh, p, n, 0.0, 2 * M_PI, 120, -8 * kMm, 8 * kMm, 16);
+  return mesh;
+}
+
+TriangleMesh SyntheticPost_I() {
+  TriangleMesh mesh;
+  auto back = [](double y, double z) { return Eigen::Vector3d(2 * kMm, y, z); };
+  AddGrid(
+      mesh, back, [](double, double) { return Eigen::Vector3d(-1, 0, 0); }, 8 * kMm, 26 * kMm, 18,
+      -8 * kMm, 8 * kMm, 16);
+  auto top = [](double x, double z) { return Eigen::Vector3d(x, 26 * kMm, z); };
+  AddGrid(
+      mesh, top, [](double, double) { return Eigen::Vector3d(0, 1, 0); }, 2 * kMm, 14 * kMm, 12,
+      -8 * kMm, 8 * kMm, 16);
+  auto front = [](double y, double z) { return Eigen::Vector3d(14 * kMm, y, z); };
+  AddGrid(
+      mesh, front, [](double, double) { return Eigen::Vector3d(1, 0, 0); }, 8 * kMm, 26 * kMm, 18,
+      -8 * kMm, 8 * kMm, 16);
+  return mesh;
+}
+
 // Into the file: genu axes -> (+X posterior, +Z medial), metres -> millimetres.
 std::string WriteFile(const std::string& dir, const std::string& name, TriangleMesh mesh,
                       const Eigen::Vector3d& offset_G) {
@@ -143,6 +176,8 @@ const std::string& SyntheticDir() {
     WriteFile(d, "medial.stl", SyntheticPlateau_I(-22 * kMm), zero);
     WriteFile(d, "base.stl", SyntheticBase_I(), zero);
     WriteFile(d, "button.stl", SyntheticButton_P(), kPatellaOrigin_G);
+    WriteFile(d, "cam.stl", SyntheticCam_F(), kFemurOrigin_G);
+    WriteFile(d, "post.stl", SyntheticPost_I(), zero);
     return d.string();
   }();
   return dir;
@@ -305,6 +340,59 @@ TEST(ImplantMesh, ModelBuildsWithTheSyntheticImplantAndThePcrPlacementKeys) {
   // Zero femur height: the condyles just touch the plateaus at the initial pose.
   for (int k = 0; k < 2; ++k) EXPECT_NEAR(DeepestPoint(m, m.contacts[k], m.q_initial), 0, 1e-6);
   for (const LigamentBundle& l : m.ligaments) EXPECT_NE(l.name.rfind("acl_", 0), 0u) << l.name;
+}
+
+// A stabilised family from meshes: the PS's cam and post as STL files go through the mesh path
+// and give the articulation the parametric builder gives for the same shapes. The cam meets
+// the post at the same flexion (femur turning about its origin held in the insert frame, as in
+// ImplantParametric.TheCamMeetsThePostAtTheHandCalculatedFlexion), within the two samplings'
+// 0.2 deg, and the family's soft-tissue rule holds: the PS resects the PCL.
+TEST(ImplantMesh, APosteriorStabilisedCamAndPostFromMeshesMatchTheParametricPair) {
+  const std::vector<std::string> ps = {
+      "implant.family=\"ps\"", "implant.retained_ligaments.pcl=false",
+      "implant.cam_post.posterior.cam_stl_file=\"" + SyntheticDir() + "/cam.stl\"",
+      "implant.cam_post.posterior.post_stl_file=\"" + SyntheticDir() + "/post.stl\""};
+  const MeshImplant m = BuildMeshImplant(MeshImplantParamsFromConfig(SyntheticConfig(ps)));
+  ASSERT_EQ(m.geometry.articulations.size(), 4u);
+  const Articulation& mesh = m.geometry.Of(ContactRole::kCamPost);
+  EXPECT_EQ(mesh.name, "cam_post");
+  EXPECT_LT(mesh.fit.max_residual_m, 1e-6);  // a plane
+  EXPECT_DOUBLE_EQ(mesh.layer_thickness_m, 12 * kMm);
+  const Articulation parametric = BuildCamPost(CamPostParams{});
+  const Eigen::Vector3d p0(-3 * kMm, 30 * kMm, 0.0);
+  auto engagement = [&](const Articulation& a) {
+    auto depth = [&](double th) {
+      return DeepestPenetration(a.cloud, a.surface,
+                                Eigen::AngleAxisd(th, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                                p0);
+    };
+    double lo = 0.0, hi = 120 * kDeg;
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (depth(mid) > 0.0 ? hi : lo) = mid;
+    }
+    return lo / kDeg;
+  };
+  EXPECT_NEAR(engagement(mesh), engagement(parametric), 0.2);
+  const Model model = BuildModel(SyntheticConfig(ps));
+  EXPECT_GE(model.ContactIndex(ContactRole::kCamPost), 0);
+  for (const LigamentBundle& l : model.ligaments) {
+    EXPECT_NE(l.structure, LigamentStructure::kPcl) << l.name;
+  }
+  // The family's rule: a PS from meshes keeping the PCL is refused, naming the family's file.
+  const std::string kept = ErrorOf([] { BuildModel(SyntheticConfig({"implant.family=\"ps\""})); });
+  EXPECT_NE(kept.find("implant.retained_ligaments.pcl = true: fixed at false by "
+                      "data/implants/ps.toml for implant.family = \"ps\""),
+            std::string::npos)
+      << kept;
+  const std::string unknown =
+      ErrorOf([] { MeshImplantParamsFromConfig(SyntheticConfig({"implant.family=\"xyz\""})); });
+  EXPECT_NE(unknown.find("not a parametric family (valid: "), std::string::npos) << unknown;
+  const std::string half = ErrorOf([] {
+    MeshImplantParamsFromConfig(
+        SyntheticConfig({"implant.cam_post.posterior.cam_stl_file=\"cam.stl\""}));
+  });
+  EXPECT_NE(half.find("needs both its cam's and its post's file"), std::string::npos) << half;
 }
 
 TEST(ImplantMesh, MissingFileIsAConfigErrorNamingTheKeyAndTheFile) {
