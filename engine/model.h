@@ -96,7 +96,13 @@ struct MuscleFibre {
 // What a contact pair is to the knee: outputs and placement address pairs by role, never by
 // position in Model::contacts. Every femur-insert pair is tibiofemoral (the telemetric implant
 // measures their sum through the tray); a cam-post pair is one of them.
-enum class ContactRole { kTibiofemoralLateral, kTibiofemoralMedial, kCamPost, kPatellofemoral };
+enum class ContactRole {
+  kTibiofemoralLateral,
+  kTibiofemoralMedial,
+  kCamPost,
+  kHinge,  // a hinge's axle in its housing (the insert's ring, or the hinge pin body's slot)
+  kPatellofemoral
+};
 inline bool IsTibiofemoral(ContactRole r) { return r != ContactRole::kPatellofemoral; }
 
 struct ContactPair {

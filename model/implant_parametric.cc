@@ -103,6 +103,49 @@ constexpr CamPostKey kCamPostKeys[] = {
     {"cam_point_spacing_mm", &CamPostParams::cam_point_spacing_mm},
 };
 constexpr const char* kCamPostFaceKey = "post_face";  // "posterior" or "anterior"
+
+// The number keys of the hinge, implant.hinge.<leaf>.
+struct HingeKey {
+  const char* leaf;
+  double HingeParams::*field;
+};
+constexpr HingeKey kHingeKeys[] = {
+    {"pin_ap_mm", &HingeParams::pin_ap_mm},
+    {"pin_si_mm", &HingeParams::pin_si_mm},
+    {"pin_radius_mm", &HingeParams::pin_radius_mm},
+    {"pin_width_mm", &HingeParams::pin_width_mm},
+    {"pin_point_spacing_mm", &HingeParams::pin_point_spacing_mm},
+    {"clearance_mm", &HingeParams::clearance_mm},
+    {"housing_height_mm", &HingeParams::housing_height_mm},
+    {"housing_thickness_mm", &HingeParams::housing_thickness_mm},
+};
+
+// A cylinder about the ML axis through (cx, cy), ML width w, as a cloud on a (circumference x
+// ML) grid of about `spacing`, each point carrying its cell's exact area r dθ dz.
+PointCloud CylinderCloud(double cx, double cy, double r, double w, double spacing) {
+  const int n_theta = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * r / spacing)));
+  const int n_z = std::max(1, static_cast<int>(std::ceil(w / spacing)));
+  const double d_theta = 2.0 * M_PI / n_theta, d_z = w / n_z;
+  PointCloud cloud;
+  for (int i = 0; i < n_theta; ++i) {
+    const double theta = (i + 0.5) * d_theta;
+    for (int j = 0; j < n_z; ++j) {
+      cloud.Add(cx + r * std::cos(theta), cy + r * std::sin(theta), -0.5 * w + (j + 0.5) * d_z,
+                r * d_theta * d_z);
+    }
+  }
+  cloud.SortIntoBlocks();
+  return cloud;
+}
+
+// A Cartesian face frame in body B: h along `h_B`, u along `u_B`, v = u x h.
+Eigen::Matrix3d FaceFrame(const Eigen::Vector3d& u_B, const Eigen::Vector3d& h_B) {
+  Eigen::Matrix3d R;
+  R.col(0) = u_B;
+  R.col(1) = h_B;
+  R.col(2) = u_B.cross(h_B);
+  return R;
+}
 #undef GENU_KEY
 
 std::vector<IntegerKey> IntegerKeys() {
@@ -359,6 +402,20 @@ ParametricImplantParams ParametricImplantParamsFromConfig(const Config& config) 
     cp.anterior_face = face == "anterior";
     p.cam_posts.push_back(cp);
   }
+  if (config.Has("implant.hinge.housing")) {
+    p.has_hinge = true;
+    for (const HingeKey& k : kHingeKeys) {
+      p.hinge.*k.field = config.Number(std::string("implant.hinge.") + k.leaf);
+    }
+    const double degree = config.Number("implant.hinge.fit_degree");
+    if (degree != std::floor(degree))
+      config.Problem("implant.hinge.fit_degree", "must be an integer");
+    p.hinge.fit_degree = static_cast<int>(degree);
+    p.hinge.housing = config.String("implant.hinge.housing");
+    if (p.hinge.housing != "ring" && p.hinge.housing != "slot") {
+      config.Problem("implant.hinge.housing", "must be \"ring\" or \"slot\"");
+    }
+  }
   return p;
 }
 
@@ -372,7 +429,78 @@ std::vector<std::string> ParametricImplantParamKeys(const Config& config) {
     for (const CamPostKey& k : kCamPostKeys) keys.push_back(prefix + k.leaf);
     keys.push_back(prefix + kCamPostFaceKey);
   }
+  if (config.Has("implant.hinge.housing")) {
+    for (const HingeKey& k : kHingeKeys) keys.push_back(std::string("implant.hinge.") + k.leaf);
+    keys.push_back("implant.hinge.fit_degree");
+    keys.push_back("implant.hinge.housing");
+  }
   return keys;
+}
+
+std::vector<Articulation> BuildHinge(const HingeParams& p, const Eigen::Vector3d& c,
+                                     int housing_body) {
+  const double r = p.pin_radius_mm * kMetresPerMm, w = p.pin_width_mm * kMetresPerMm;
+  const double clearance = p.clearance_mm * kMetresPerMm;
+  if (p.pin_point_spacing_mm > 0.5 * std::min(p.pin_radius_mm, p.pin_width_mm)) {
+    Refuse("implant.hinge.pin_point_spacing_mm must be at most half the pin's radius and width");
+  }
+  const PointCloud pin = CylinderCloud(p.pin_ap_mm * kMetresPerMm, p.pin_si_mm * kMetresPerMm, r, w,
+                                       p.pin_point_spacing_mm * kMetresPerMm);
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY();
+  struct Patch {
+    const char* name;
+    Eigen::Vector3d u, h;  // in the housing body
+  };
+  std::vector<Articulation> out;
+  auto add = [&](const char* name, const Eigen::Vector3d& u, const Eigen::Vector3d& h,
+                 const Eigen::Vector3d& origin, PolynomialSurface surface, SurfaceFitReport fit) {
+    Articulation a;
+    a.name = std::string("hinge_") + name;
+    a.role = ContactRole::kHinge;
+    a.cloud_body = kFemur;
+    a.surface_body = housing_body;
+    a.cloud = pin;
+    a.surface = std::move(surface);
+    a.surface.R_BS = FaceFrame(u, h);
+    a.surface.p_BoSo_B = origin;
+    a.fit = fit;
+    a.layer_thickness_m = p.housing_thickness_mm * kMetresPerMm;
+    out.push_back(std::move(a));
+  };
+  ConvexHull hull;
+  if (p.housing == "ring") {
+    // Four quarters of the bore, h towards its centre: P = -sqrt(R^2 - u^2).
+    const double R = r + clearance, half = R * std::sin(50.0 * kRadPerDeg);
+    hull.u = {-half, half, half, -half};
+    hull.v = {-0.5 * w, -0.5 * w, 0.5 * w, 0.5 * w};
+    hull.UpdateEdges();
+    SurfaceFitReport fit;
+    const PolynomialSurface quarter = FitSurface(
+        PolynomialSurface::Chart::kCartesian, c, hull, p.fit_degree,
+        [R](double u, double) { return -std::sqrt(R * R - u * u); }, 41, 9, &fit);
+    if (fit.max_residual_m > 0.1 * clearance) {
+      Refuse("the ring's fit misses its circle by " + Mm(fit.max_residual_m) +
+             ", more than a tenth of implant.hinge.clearance_mm; raise implant.hinge.fit_degree");
+    }
+    const Patch patches[4] = {
+        {"anterior", Y, -X}, {"posterior", Y, X}, {"superior", X, -Y}, {"inferior", X, Y}};
+    for (const Patch& q : patches) add(q.name, q.u, q.h, c, quarter, fit);
+  } else {
+    // Two flat walls `clearance` beyond the axle, anterior and posterior, tall in SI.
+    const double half = 0.5 * p.housing_height_mm * kMetresPerMm;
+    PolynomialSurface wall;
+    wall.chart = PolynomialSurface::Chart::kCartesian;
+    wall.degree = 0;
+    wall.coefficients = {0.0};
+    wall.hull.u = {-half, half, half, -half};
+    wall.hull.v = {-0.5 * w, -0.5 * w, 0.5 * w, 0.5 * w};
+    wall.hull.UpdateEdges();
+    wall.UpdateBounds();
+    const double gap = r + clearance;
+    add("anterior", Y, -X, c + gap * X, wall, {});
+    add("posterior", Y, X, c - gap * X, wall, {});
+  }
+  return out;
 }
 
 Articulation BuildCamPost(const CamPostParams& p) {
@@ -388,27 +516,13 @@ Articulation BuildCamPost(const CamPostParams& p) {
   a.role = ContactRole::kCamPost;
   a.cloud_body = kFemur;
   a.surface_body = kInsert;
-  // The cam: a cylinder about the ML axis through (cam_ap, cam_si), cells of r dθ x dz.
-  const int n_theta = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * r / spacing)));
-  const int n_z = std::max(1, static_cast<int>(std::ceil(w / spacing)));
-  const double d_theta = 2.0 * M_PI / n_theta, d_z = w / n_z;
-  const double cx = p.cam_ap_mm * kMetresPerMm, cy = p.cam_si_mm * kMetresPerMm;
-  for (int i = 0; i < n_theta; ++i) {
-    const double theta = (i + 0.5) * d_theta;
-    for (int j = 0; j < n_z; ++j) {
-      a.cloud.Add(cx + r * std::cos(theta), cy + r * std::sin(theta), -0.5 * w + (j + 0.5) * d_z,
-                  r * d_theta * d_z);
-    }
-  }
-  a.cloud.SortIntoBlocks();
+  a.cloud = CylinderCloud(p.cam_ap_mm * kMetresPerMm, p.cam_si_mm * kMetresPerMm, r, w, spacing);
   a.layer_thickness_m = p.post_thickness_mm * kMetresPerMm;
   // The post's face: h out of the post, u superior, v = u x h.
   const double sign = p.anterior_face ? 1.0 : -1.0;  // h along sign * X of I
   PolynomialSurface& s = a.surface;
   s.chart = PolynomialSurface::Chart::kCartesian;
-  s.R_BS.col(0) = Eigen::Vector3d::UnitY();
-  s.R_BS.col(1) = sign * Eigen::Vector3d::UnitX();
-  s.R_BS.col(2) = s.R_BS.col(0).cross(s.R_BS.col(1));
+  s.R_BS = FaceFrame(Eigen::Vector3d::UnitY(), sign * Eigen::Vector3d::UnitX());
   s.p_BoSo_B = Eigen::Vector3d(p.post_ap_mm, p.post_base_si_mm, 0.0) * kMetresPerMm;
   s.degree = 2;
   s.coefficients.assign(PolynomialSurface::NumCoefficients(2), 0.0);
@@ -466,6 +580,19 @@ ImplantGeometry BuildParametricImplant(const ParametricImplantParams& params) {
   g.patella_reference_si_m = params.patella.reference_si_mm * kMetresPerMm;
   for (const CamPostParams& cp : params.cam_posts) {
     g.articulations.push_back(BuildCamPost(cp));
+  }
+  if (params.has_hinge) {
+    // The housing is centred on the axle where the femur sits on the plateaus at extension.
+    const Eigen::Vector3d pin_I =
+        ReferencePosesOf(g).p_IoFo_I +
+        Eigen::Vector3d(params.hinge.pin_ap_mm, params.hinge.pin_si_mm, 0.0) * kMetresPerMm;
+    if (params.hinge.housing != "ring") {
+      Refuse("implant.hinge.housing = \"" + params.hinge.housing +
+             "\": the slot needs the hinge pin body, which this build does not have");
+    }
+    for (Articulation& a : BuildHinge(params.hinge, pin_I, kInsert)) {
+      g.articulations.push_back(std::move(a));
+    }
   }
   return g;
 }

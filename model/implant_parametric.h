@@ -141,16 +141,44 @@ struct CamPostParams {
   double cam_point_spacing_mm = 0.75;
 };
 
+// The hinge of the revision families (implant.hinge): an axle on the femoral component, a
+// cylinder of radius r and ML width w about the ML axis through (pin_ap, pin_si) in F, in a
+// housing centred on the axle's position in the reference pose (the femur placed on the
+// plateaus at full extension):
+//   "ring" (rotating-bearing hinge): a bore of radius R = r + clearance in the insert, as four
+//          Cartesian patches facing its centre (anterior, posterior, superior, inferior), each
+//          the quarter P(u, v) = -sqrt(R^2 - u^2) with h towards the centre, fitted over
+//          |u| <= R sin 50 deg (the patches overlap by 5 deg each side);
+//   "slot" (fixed-bearing hinge): two flat walls `clearance` anterior and posterior of the
+//          axle, housing_height tall in SI, on the hinge pin body (engine: the body that turns
+//          about the tray's SI axis): the axle is held AP and slides freely in SI.
+// The housing's foundation layer is housing_thickness. Channels hinge_<patch>_force_N, ...
+struct HingeParams {
+  std::string housing = "ring";
+  double pin_ap_mm = 0.0, pin_si_mm = 0.0;
+  double pin_radius_mm = 6.0, pin_width_mm = 30.0, pin_point_spacing_mm = 0.75;
+  double clearance_mm = 0.25;
+  double housing_height_mm = 24.0;  // the slot's SI extent
+  double housing_thickness_mm = 5.0;
+  int fit_degree = 6;
+};
+
 struct ParametricImplantParams {
   ParametricFemurParams femur;
   ParametricInsertParams insert;
   ParametricTrochleaParams trochlea;
   ParametricPatellaParams patella;
   std::vector<CamPostParams> cam_posts;
+  bool has_hinge = false;
+  HingeParams hinge;
 };
 
 // The cam-post pair's articulation alone (for tests and the mesh path).
 Articulation BuildCamPost(const CamPostParams& p);
+// The hinge's articulations with the axle's centre at p_HoPin_H in the housing body's frame
+// (the insert's for a ring, the pin body's for a slot), housing_body that body.
+std::vector<Articulation> BuildHinge(const HingeParams& p, const Eigen::Vector3d& p_HoPin_H,
+                                     int housing_body);
 
 // Reads every "implant.femur|insert|trochlea|patella|cam_post.*" key (range-checked) of a
 // parametric family (any implant.type but "mesh"). Placement and material keys are read by

@@ -446,6 +446,46 @@ TEST(ImplantParametric, ThePostForceOfASphereOnACylindricalFaceIsTheHandValue) {
   EXPECT_DOUBLE_EQ(post.layer_thickness_m, p.post_thickness_mm * kMm);
 }
 
+// The hinge holds its axle: centred in the ring, every patch clears it by the clearance; moved
+// by δ towards a patch, that patch's depth is δ - clearance and the opposite one's clears by
+// δ + clearance; turning the femur about the axle (flexion) changes nothing. The slot holds the
+// axle AP and lets it slide in SI.
+TEST(ImplantParametric, TheHingeHoldsItsAxleWithinItsClearance) {
+  HingeParams p;  // ring, axle radius 6 mm, clearance 0.25 mm
+  const Eigen::Vector3d pin_F(p.pin_ap_mm * kMm, p.pin_si_mm * kMm, 0.0);
+  const Eigen::Vector3d c(1.0 * kMm, 30.0 * kMm, 0.0);  // the housing's centre in I
+  const std::vector<Articulation> ring = BuildHinge(p, c, kInsert);
+  ASSERT_EQ(ring.size(), 4u);
+  auto depth = [&](const Articulation& a, const Eigen::Vector3d& shift, double flexion) {
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return DeepestPenetration(a.cloud, a.surface, R, c - R * pin_F + shift);
+  };
+  const double clear = p.clearance_mm * kMm, delta = 0.5 * kMm;
+  // The cloud's facets sit up to r (1 - cos(dθ / 2)) = 0.002 mm inside the circle, the fit
+  // within a tenth of the clearance: 0.03 mm in all.
+  const double tol = 0.03 * kMm;
+  const Eigen::Vector3d towards[4] = {{delta, 0, 0}, {-delta, 0, 0}, {0, delta, 0}, {0, -delta, 0}};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(ring[k].role, ContactRole::kHinge);
+    EXPECT_NEAR(depth(ring[k], kZero, 0.0), -clear, tol) << ring[k].name;
+    EXPECT_NEAR(depth(ring[k], towards[k], 0.0), delta - clear, tol) << ring[k].name;
+    EXPECT_NEAR(depth(ring[k], towards[k], 70.0 * kDeg), delta - clear, tol) << ring[k].name;
+    EXPECT_NEAR(depth(ring[k], towards[k ^ 1], 0.0), -delta - clear, tol) << ring[k].name;
+  }
+  p.housing = "slot";
+  const std::vector<Articulation> slot = BuildHinge(p, c, kInsert);
+  ASSERT_EQ(slot.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(depth(slot[k], towards[k], 0.0), delta - clear, tol) << slot[k].name;
+    // Free in SI: 8 mm up or down, still the same AP clearance, never the other wall.
+    for (double si : {-8.0, 8.0}) {
+      EXPECT_NEAR(depth(slot[k], Eigen::Vector3d(0, si * kMm, 0), 0.0), -clear, tol);
+    }
+    EXPECT_LT(depth(slot[k], towards[k ^ 1], 0.0), -clear);
+  }
+}
+
 TEST(ImplantParametric, OutOfRangeParameterIsAConfigErrorNamingTheKey) {
   Config c = Config::Defaults();
   c.Set("implant.femur.distal_radius_mm=5");
