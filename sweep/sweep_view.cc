@@ -55,7 +55,12 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
   out << "{\"label\":" << JsonString(label) << ",\"name\":" << JsonString(h.name)
       << ",\"description\":" << JsonString(h.description) << ",\"design\":" << JsonString(h.design)
       << ",\"body_weight_N\":" << JsonNumber(body_weight_N, 6)
-      << ",\"factor_names\":" << JsonStrings(h.factor_names) << ",\"variants\":[";
+      << ",\"factor_names\":" << JsonStrings(h.factor_names) << ",\"factor_labels\":[";
+  // A categorical factor's level names (its values are their indices); [] for a numeric one.
+  for (size_t j = 0; j < h.factor_names.size(); ++j) {
+    out << (j ? "," : "") << JsonStrings(h.Labels(j));
+  }
+  out << "],\"variants\":[";
   for (size_t i = 0; i < n; ++i) {
     out << (i ? "," : "") << "{\"index\":" << i << ",\"status\":"
         << JsonString(s.status_code[i] == kVariantPending ? "pending" : s.status[i])

@@ -224,7 +224,10 @@ function outcomeTable(runs) {
 
 function buildSweep(app, controls, sw) {
   const n = sw.variants.length;
-  const label = (v) => `#${v.index} ` + sw.factor_names.map((f, j) => `${f.split(".").pop()}=${fmt(v.factors[j])}`).join(", ");
+  // A categorical factor's value is its level's index: show the level's name.
+  const labels = sw.factor_labels || sw.factor_names.map(() => []);
+  const factorText = (j, x, digits) => (labels[j] && labels[j].length && labels[j][x] !== undefined ? labels[j][x] : fmt(x, digits));
+  const label = (v) => `#${v.index} ` + sw.factor_names.map((f, j) => `${f.split(".").pop()}=${factorText(j, v.factors[j])}`).join(", ");
   const selected = new Set(sw.variants.filter((v) => v.status === "completed").slice(0, 3).map((v) => v.index));
   const P = sw.channel_points;
   const axis = Array.from({ length: P }, (_, p) => (100 * p) / Math.max(1, P - 1));
@@ -257,7 +260,7 @@ function buildSweep(app, controls, sw) {
   // Pick a variant by its factor values.
   const pickers = sw.factor_names.map((f, j) => {
     const values = [...new Set(sw.variants.map((v) => v.factors[j]))].sort((a, b) => a - b);
-    return el("select", { class: "factor", "data-factor": f }, ...values.map((v) => el("option", { value: String(v) }, `${f} = ${fmt(v, 6)}`)));
+    return el("select", { class: "factor", "data-factor": f }, ...values.map((v) => el("option", { value: String(v) }, `${f} = ${factorText(j, v, 6)}`)));
   });
   const pick = el("button", { id: "pick", onclick: () => {
     const want = pickers.map((p) => Number(p.value));
@@ -279,7 +282,7 @@ function buildSweep(app, controls, sw) {
 
   // The outcome table, sortable by any column.
   const cols = [{ name: "variant", get: (v) => v.index }, { name: "status", get: (v) => v.status }]
-    .concat(sw.factor_names.map((f, j) => ({ name: f, get: (v) => v.factors[j], factor: true })))
+    .concat(sw.factor_names.map((f, j) => ({ name: f, get: (v) => v.factors[j], show: (x) => factorText(j, x), factor: true })))
     .concat(sw.outcome_names.map((o, k) => ({ name: `${o} (${sw.outcome_units[k]})`, get: (v) => v.outcomes[k] })));
   let sortCol = 0, sortDir = 1;
   const table = el("table", { class: "outcomes", id: "variants" });
@@ -297,7 +300,7 @@ function buildSweep(app, controls, sw) {
       box.checked = selected.has(v.index);
       box.addEventListener("change", () => { if (box.checked) selected.add(v.index); else selected.delete(v.index); rebuild(); });
       table.append(el("tr", { class: "variant", "data-variant": String(v.index), title: v.reason }, el("td", {}, box),
-        ...cols.map((c) => { const x = c.get(v); return el("td", { class: typeof x === "number" ? "num" : "" }, typeof x === "number" ? fmt(x) : x); })));
+        ...cols.map((c) => { const x = c.get(v); return el("td", { class: typeof x === "number" ? "num" : "" }, c.show ? c.show(x) : typeof x === "number" ? fmt(x) : x); })));
     }
   };
   api.sortVariants = (ci) => { sortDir = sortCol === ci ? -sortDir : 1; sortCol = ci; renderTable(); };
