@@ -3,6 +3,7 @@
 # configuration is model/ (tests/architecture_test.py keeps engine/ free of its headers).
 add_library(genu_engine
   articular_contact.cc
+  bearing.cc
   contact.cc
   point_cloud.cc
   controller.cc
@@ -17,6 +18,7 @@ add_library(genu_engine
   kinematics.cc
   ligament.cc
   ligaments.cc
+  ml_spring.cc
   model.cc
   muscles.cc
   outputs.cc

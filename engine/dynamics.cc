@@ -47,14 +47,31 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
         k.J_w.transpose() * (I * k.alpha_bias_W + k.w_WB_W.cross(I * k.w_WB_W));
     ws.qfrc_gravity.noalias() += k.J_cm.transpose() * (m * model.gravity_W);
   }
+  // Held coordinates (Model::active): identity rows and columns of M and no generalised
+  // force, so that their qacc is 0 and the active block is solved alone.
+  auto hold = [&](VectorQ& v) {
+    for (int i = 0; i < kNq; ++i) {
+      if (!model.active[i]) v[i] = 0.0;
+    }
+  };
+  for (int i = 0; i < kNq; ++i) {
+    if (model.active[i]) continue;
+    ws.mass_matrix.row(i).setZero();
+    ws.mass_matrix.col(i).setZero();
+    ws.mass_matrix(i, i) = 1.0;
+  }
+  hold(ws.qfrc_bias);
+  hold(ws.qfrc_gravity);
   // The one place where the sources are projected and summed.
   ws.qfrc_applied = ws.qfrc_gravity;
   for (int s = 0; s < kNumForceSources; ++s) {
     ws.qfrc[s] = ProjectWrenches(ws.body, ws.wrench[s]);
+    hold(ws.qfrc[s]);
     ws.qfrc_applied += ws.qfrc[s];
   }
   ws.qfrc_quadriceps_unit = ProjectWrenches(ws.body, ws.wrench_quadriceps_unit);
-  ws.mass_factor.compute(ws.mass_matrix);
+  hold(ws.qfrc_quadriceps_unit);
+  ws.mass_factor.compute(model.active, ws.mass_matrix);
   ws.qacc = ws.mass_factor.solve(ws.qfrc_applied - ws.qfrc_bias);
 }
 
@@ -63,15 +80,21 @@ void ComputeReactions(const Model& model, Workspace& ws) {
   auto accel_cm = [&](int b) -> Eigen::Vector3d {
     return ws.body[b].J_cm * ws.qacc + ws.body[b].a_bias_Bcm_W;
   };
-  // Every force element's load on body b.
+  // Every force element's load on body b, but those of the tray's own: the bearing's stop and
+  // friction on the insert are part of what the tray exerts on it.
+  auto from_elements = [&](int b, int s) { return !(b == kInsert && s == kBearingForce); };
   auto applied_force = [&](int b) -> Eigen::Vector3d {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    for (const BodyWrenches& w : ws.wrench) f += w.force_N[b];
+    for (int s = 0; s < kNumForceSources; ++s) {
+      if (from_elements(b, s)) f += ws.wrench[s].force_N[b];
+    }
     return f;
   };
   auto applied_moment = [&](int b) -> Eigen::Vector3d {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const BodyWrenches& w : ws.wrench) m += w.moment_N_m[b];
+    for (int s = 0; s < kNumForceSources; ++s) {
+      if (from_elements(b, s)) m += ws.wrench[s].moment_N_m[b];
+    }
     return m;
   };
 
@@ -92,7 +115,8 @@ void ComputeReactions(const Model& model, Workspace& ws) {
   // Pelvis: the hip force, and the moment that keeps its prescribed orientation beyond the hip's
   // posture moment.
   missing_load(kPelvis, ws.hip_force_on_pelvis_N, ws.pelvis_holding_moment_N_m);
-  // Insert: what the tray exerts on it.
+  // Insert: what the tray exerts on it (with a mobile bearing: the axis's constraint, which has
+  // no moment about the axis, plus the bearing's stop and friction).
   missing_load(kInsert, ws.tray_force_on_insert_N, ws.tray_moment_on_insert_N_m);
 
   // Ground: the whole system's momentum balance (internal forces cancel; the hip spring is

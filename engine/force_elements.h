@@ -25,6 +25,8 @@ enum ForceSource : int {
   kLigamentForce = 0,
   kMuscleForce,
   kContactForce,
+  kMlSpringForce,
+  kBearingForce,
   kHipSpringForce,
   kPostureForce,
   kHipClosureForce,
@@ -38,6 +40,12 @@ void ComputeLigaments(const Model& model, Workspace& ws);
 void ComputeMuscles(const Model& model, Workspace& ws);
 // engine/articular_contact.cc: (body kinematics) => contact results, wrench[kContactForce].
 void ComputeContacts(const Model& model, Workspace& ws);
+// engine/ml_spring.cc: (femur and insert kinematics) => ml_spring_force_N,
+// wrench[kMlSpringForce] (zero unless the implant has an ML spring).
+void ComputeMlSpring(const Model& model, Workspace& ws);
+// engine/bearing.cc: (kinematics, the wrenches on the insert before it) => bearing and pin
+// torques, wrench[kBearingForce] (zero unless the bearing or the pin turns).
+void ComputeBearing(const Model& model, Workspace& ws);
 // engine/hip_spring.cc: (pelvis kinematics) => wrench[kHipSpringForce].
 void ComputeHipSpring(const Model& model, Workspace& ws);
 // engine/posture.cc: (kinematics, wrench[kMuscleForce], wrench[kHipSpringForce]) =>
@@ -55,11 +63,14 @@ struct ForceElement {
 };
 
 // The elements in the order they run: an element may read the wrenches of those before it
-// (the posture moments hold the muscles' and the hip spring's loads).
+// (the bearing's friction acts under the contact's and the ML spring's load on the insert; the
+// posture moments hold the muscles' and the hip spring's loads).
 inline constexpr std::array<ForceElement, kNumForceSources> kForceElements = {{
     {kLigamentForce, "ligaments", ComputeLigaments},
     {kMuscleForce, "muscles", ComputeMuscles},
     {kContactForce, "articular contact", ComputeContacts},
+    {kMlSpringForce, "ML spring", ComputeMlSpring},
+    {kBearingForce, "bearing stop and friction", ComputeBearing},
     {kHipSpringForce, "contralateral hip spring", ComputeHipSpring},
     {kPostureForce, "posture moments", ComputePostureMoments},
     {kHipClosureForce, "hip closure", ComputeHipClosure},

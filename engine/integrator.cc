@@ -1,6 +1,7 @@
 #include "engine/integrator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "engine/forward.h"
@@ -11,36 +12,65 @@ namespace {
 // Accepted steps before the Jacobian is refreshed regardless of step failures.
 constexpr int kJacobianReuseSteps = 50;
 
-StateVector Pack(const Workspace& ws) {
-  StateVector x;
-  x << ws.q, ws.u;
+// The active coordinates, in order: x = (q[index[0..n)], u[index[0..n)]).
+struct Layout {
+  int n = 0;
+  std::array<int, kNq> index{};
+  explicit Layout(const Model& model) {
+    for (int i = 0; i < kNq; ++i) {
+      if (model.active[i]) index[n++] = i;
+    }
+  }
+};
+
+StateVector Pack(const Layout& a, const Workspace& ws) {
+  StateVector x(2 * a.n);
+  for (int k = 0; k < a.n; ++k) {
+    x[k] = ws.q[a.index[k]];
+    x[a.n + k] = ws.u[a.index[k]];
+  }
   return x;
+}
+
+bool HoldsState(const Layout& a, const Workspace& ws, const StateVector& x) {
+  for (int k = 0; k < a.n; ++k) {
+    if (ws.q[a.index[k]] != x[k] || ws.u[a.index[k]] != x[a.n + k]) return false;
+  }
+  return true;
 }
 
 // dx/dt at (t, x); leaves ws holding that state's stages.
 StateVector Derivative(const Model& model, Workspace& ws, double t, const StateVector& x,
                        IntegratorStats& stats) {
+  const Layout a(model);
   ws.time_s = t;
-  ws.q = x.head<kNq>();
-  ws.u = x.tail<kNq>();
+  for (int k = 0; k < a.n; ++k) {
+    ws.q[a.index[k]] = x[k];
+    ws.u[a.index[k]] = x[a.n + k];
+  }
   Forward(model, ws);
   ++stats.rhs_evaluations;
-  StateVector f;
-  f << ws.u, ws.qacc;
+  StateVector f(2 * a.n);
+  for (int k = 0; k < a.n; ++k) {
+    f[k] = ws.u[a.index[k]];
+    f[a.n + k] = ws.qacc[a.index[k]];
+  }
   return f;
 }
 
+// The RMS of the scaled error over the active states.
 double ErrorNorm(const Model& model, const StateVector& err, const StateVector& x0,
                  const StateVector& x1) {
   const SolverSettings& s = model.solver;
+  const int n = static_cast<int>(err.size()) / 2;
   double sum = 0.0;
-  for (int i = 0; i < 2 * kNq; ++i) {
-    const double atol = i < kNq ? s.absolute_tolerance : s.absolute_tolerance_speed;
+  for (int i = 0; i < 2 * n; ++i) {
+    const double atol = i < n ? s.absolute_tolerance : s.absolute_tolerance_speed;
     const double scale = atol + s.relative_tolerance * std::max(std::abs(x0[i]), std::abs(x1[i]));
     const double e = err[i] / scale;
     sum += e * e;
   }
-  return std::sqrt(sum / (2 * kNq));
+  return std::sqrt(sum / (2 * n));
 }
 
 bool Finite(const StateVector& v) { return v.allFinite(); }
@@ -74,17 +104,19 @@ double DormandPrinceStep(const Model& model, Workspace& ws, double t, double h,
   return ErrorNorm(model, err, x, x_new);
 }
 
-// Forward-difference Jacobian of dx/dt; the q-rows are exact (d q_dot / d u = I).
+// Forward-difference Jacobian of dx/dt over the active states; the q-rows are exact
+// (d q_dot / d u = I).
 void ComputeJacobian(const Model& model, Workspace& ws, double t, const StateVector& x,
                      const StateVector& f, IntegratorState& state, IntegratorStats& stats) {
-  state.jacobian.setZero();
-  state.jacobian.topRightCorner<kNq, kNq>().setIdentity();
-  for (int j = 0; j < 2 * kNq; ++j) {
+  const int n = static_cast<int>(x.size()) / 2;
+  state.jacobian.setZero(2 * n, 2 * n);
+  state.jacobian.topRightCorner(n, n).setIdentity();
+  for (int j = 0; j < 2 * n; ++j) {
     StateVector xp = x;
-    const double dx = 1e-7 * std::max(1.0, std::abs(x[j])) * (j < kNq ? 0.1 : 1.0);
+    const double dx = 1e-7 * std::max(1.0, std::abs(x[j])) * (j < n ? 0.1 : 1.0);
     xp[j] += dx;
     const StateVector fp = Derivative(model, ws, t, xp, stats);
-    state.jacobian.col(j).tail<kNq>() = (fp.tail<kNq>() - f.tail<kNq>()) / dx;
+    state.jacobian.col(j).tail(n) = (fp.tail(n) - f.tail(n)) / dx;
   }
   state.have_jacobian = true;
   state.steps_with_jacobian = 0;
@@ -98,7 +130,7 @@ double Rosenbrock2Step(const Model& model, Workspace& ws, double t, double h, co
                        StateVector& f_new, IntegratorStats& stats) {
   constexpr double kGamma = 1.0 + 0.70710678118654752440;
   if (state.w_h != h) {
-    state.w_factor.compute(StateMatrix::Identity() - kGamma * h * state.jacobian);
+    state.w_factor.compute(StateMatrix::Identity(x.size(), x.size()) - kGamma * h * state.jacobian);
     state.w_h = h;
   }
   const StateVector k1 = state.w_factor.solve(f0);
@@ -113,13 +145,20 @@ double Rosenbrock2Step(const Model& model, Workspace& ws, double t, double h, co
 
 }  // namespace
 
+void AddToCarriedAcceleration(const Model& model, const VectorQ& qacc_change,
+                              IntegratorState& state) {
+  const Layout a(model);
+  for (int k = 0; k < a.n; ++k) state.f[a.n + k] += qacc_change[a.index[k]];
+}
+
 StepStatus Integrate(const Model& model, Workspace& ws, double t_end, IntegratorState& state,
                      IntegratorStats& stats) {
   const SolverSettings& s = model.solver;
   const bool explicit_method = s.integrator == IntegratorKind::kDormandPrince45;
   const double order = explicit_method ? 5.0 : 2.0;  // of the error estimate
+  const Layout layout(model);
   double t = ws.time_s;
-  StateVector x = Pack(ws);
+  StateVector x = Pack(layout, ws);
   if (!state.have_derivative) {
     state.f = Derivative(model, ws, t, x, stats);
     state.have_derivative = true;
@@ -160,7 +199,7 @@ StepStatus Integrate(const Model& model, Workspace& ws, double t_end, Integrator
     }
   }
   // Leave ws holding the final state's stages.
-  if (ws.time_s != t || ws.q != x.head<kNq>() || ws.u != x.tail<kNq>()) {
+  if (ws.time_s != t || !HoldsState(layout, ws, x)) {
     state.f = Derivative(model, ws, t, x, stats);
   }
   return StepStatus::kOk;

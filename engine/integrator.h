@@ -1,6 +1,7 @@
 // (state at t, quadriceps force held) => state at t_end
 //
-// The equations of motion as a first-order system x = (q, u), dx/dt = (u, qacc(q, u)),
+// The equations of motion as a first-order system x = (q, u), dx/dt = (u, qacc(q, u)) over the
+// active coordinates,
 // integrated over one control period at a time (the quadriceps force is constant within it).
 // Two adaptive methods, compared in docs/integrators.md:
 //   kDormandPrince45  explicit Runge-Kutta 5(4) (Dormand & Prince 1980), FSAL.
@@ -18,8 +19,11 @@
 
 namespace genu {
 
-using StateVector = Eigen::Matrix<double, 2 * kNq, 1>;
-using StateMatrix = Eigen::Matrix<double, 2 * kNq, 2 * kNq>;
+// The integrated state x = (q_a, u_a): the active coordinates (Model::active) only, in their
+// order, and their speeds. The held ones stay in the Workspace at their values and cost
+// nothing: no Jacobian columns, no share of the error norm. Fixed storage, nothing allocated.
+using StateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kNq, 1>;
+using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kNq, 2 * kNq>;
 
 struct IntegratorStats {
   long steps = 0, rejected = 0, rhs_evaluations = 0, jacobians = 0;
@@ -39,6 +43,11 @@ struct IntegratorState {
 };
 
 enum class StepStatus { kOk, kNonFinite, kStepTooSmall };
+
+// Adds a change of the accelerations (VectorQ, every coordinate; the held ones ignored) to the
+// derivative the integrator carries (the quadriceps force changed at a control update).
+void AddToCarriedAcceleration(const Model& model, const VectorQ& qacc_change,
+                              IntegratorState& state);
 
 // Advances ws from ws.time_s to t_end. On return ws holds the stages of the final state.
 StepStatus Integrate(const Model& model, Workspace& ws, double t_end, IntegratorState& state,

@@ -24,7 +24,9 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vec2 Xy(const Eigen::Vector3d& v) { return Vec2(v.x(), v.y()); }
 
-bool OnShank(int body) { return body == kFoot || body == kTibia || body == kInsert; }
+bool OnShank(int body) {
+  return body == kFoot || body == kTibia || body == kInsert || body == kPin;
+}
 bool OnThigh(int body) { return body == kFemur || body == kPatella; }
 
 // A force system projected on the plane: resultant, moment about the ground origin (+Z), and a

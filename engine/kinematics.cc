@@ -77,9 +77,25 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
   R_WB[kTibia] = R_WB[kFoot] * RotZ(-lean_rad);
   p_WoBo_W[kTibia] = p_WoBo_W[kFoot] - R_WB[kTibia] * Lift<S>(model.p_ToAnkle_T);
 
-  // Tray and fixed-bearing insert: rigid in the tibia at the surgical placement.
-  R_WB[kInsert] = R_WB[kTibia] * Lift<S>(model.R_TI);
-  p_WoBo_W[kInsert] = p_WoBo_W[kTibia] + R_WB[kTibia] * Lift<S>(model.p_ToIo_T);
+  // Tray: rigid in the tibia at the surgical placement (part of the tibia body).
+  const Mat3<S> R_WTray = R_WB[kTibia] * Lift<S>(model.R_TI);
+  const Vec3<S> p_WoTrayo_W = p_WoBo_W[kTibia] + R_WB[kTibia] * Lift<S>(model.p_ToIo_T);
+  // Insert and hinge pin: the tray turned by their coordinate about the tray's Y axis through
+  // the axis point a (tray frame), so that their point at a stays on the tray's:
+  // p_WoBo = p_WoTrayo + R_WTray (a - R_y a). A held coordinate at zero is the tray itself.
+  auto on_tray = [&](int body, int coordinate, const Eigen::Vector3d& a) {
+    if (!model.active[coordinate] && Value(q[coordinate]) == 0.0) {
+      R_WB[body] = R_WTray;
+      p_WoBo_W[body] = p_WoTrayo_W;
+      return;
+    }
+    const Mat3<S> R = RotY(q[coordinate]);
+    const Vec3<S> a_Tray = Lift<S>(a);
+    R_WB[body] = R_WTray * R;
+    p_WoBo_W[body] = p_WoTrayo_W + R_WTray * (a_Tray - R * a_Tray);
+  };
+  on_tray(kInsert, kBearingRotation, model.bearing.p_TrayoAxis_Tray);
+  on_tray(kPin, kPinRotation, model.pin.p_TrayoAxis_Tray);
 
   // Femur: six free coordinates relative to the tibia.
   R_WB[kFemur] = R_WB[kTibia] * GroodSuntay(q[kKneeFlexion], q[kKneeAdduction], q[kKneeRotation]);
@@ -149,6 +165,15 @@ void ComputeKinematics(const Model& model, Workspace& ws) {
     }
   }
   ws.flexion_deg = ws.q[kKneeFlexion] * kDegPerRad;
+}
+
+Eigen::Matrix3d TrayRotation(const Model& model, const Workspace& ws) {
+  return ws.body[kTibia].R_WB * model.R_TI;
+}
+
+Eigen::Vector3d TrayOrigin(const Model& model, const Workspace& ws) {
+  const BodyKinematics& t = ws.body[kTibia];
+  return t.p_WoBo_W + t.R_WB * model.p_ToIo_T;
 }
 
 Eigen::Vector3d PointPosition(const Workspace& ws, const Attachment& a) {

@@ -16,11 +16,14 @@
 
 namespace genu {
 
-// Bodies, in the order the kinematics computes them (docs/frames.md).
-enum Body : int { kFoot = 0, kTibia, kInsert, kFemur, kPatella, kPelvis, kNumBodies };
+// Bodies (docs/frames.md). The tray is part of the tibia; the insert turns on it when the
+// bearing is mobile, and the hinge pin (fixed-bearing hinge) turns inside it.
+enum Body : int { kFoot = 0, kTibia, kInsert, kFemur, kPatella, kPelvis, kPin, kNumBodies };
 const char* BodyName(int body);
 
-// Free coordinates (docs/frames.md): femur relative to tibia, patella relative to femur.
+// Generalised coordinates (docs/frames.md): femur relative to tibia, patella relative to femur,
+// then the insert's and the hinge pin's rotations about the tray's SI axis. Which of them move
+// is the model's (Model::active).
 enum Coordinate : int {
   kKneeFlexion = 0,
   kKneeAdduction,
@@ -34,10 +37,13 @@ enum Coordinate : int {
   kPfTx,
   kPfTy,
   kPfTz,
+  kBearingRotation,  // insert relative to the tray, about the tray's Y axis (rad)
+  kPinRotation,      // hinge pin relative to the tray, about the tray's Y axis (rad)
   kNumCoordinates
 };
 const char* CoordinateName(int coordinate);
 inline constexpr int kNq = kNumCoordinates;
+static_assert(kNq == 14, "Model::active lists every coordinate");
 
 struct BodyInertia {
   double mass_kg = 0.0;
@@ -230,6 +236,43 @@ struct SolverSettings {
   double settle_moment_tolerance_N_m = 0.5;
 };
 
+// A rotational stop about an SI axis (engine/bearing.h): no torque within +-angle, then
+// -k (|theta| - angle) sign(theta) - c theta_dot while beyond it. angle = inf: no stop.
+struct RotationalStop {
+  double angle_rad = 1e300;
+  double stiffness_N_m_per_rad = 0.0;
+  double damping_N_m_s_per_rad = 0.0;
+};
+
+// The mobile bearing (MODEL.md §3, engine/bearing.h): the insert turns by q[kBearingRotation]
+// about the tray's Y axis through p_TrayoAxis_Tray, against a stop and a regularised Coulomb
+// friction mu N r_eff tanh(omega / omega_0).
+struct MobileBearing {
+  Eigen::Vector3d p_TrayoAxis_Tray = Eigen::Vector3d::Zero();  // a point of the axis, m
+  RotationalStop stop;
+  double friction_coefficient = 0.0;
+  double friction_radius_m = 0.0;
+  double friction_rate_rad_per_s = 1.0;  // omega_0 of the regularisation
+};
+
+// The hinge pin of a fixed-bearing hinge (body kPin): turns by q[kPinRotation] about the tray's
+// Y axis through p_TrayoAxis_Tray, against a stop.
+struct HingePin {
+  Eigen::Vector3d p_TrayoAxis_Tray = Eigen::Vector3d::Zero();
+  RotationalStop stop;
+};
+
+// The rotating hinge's ML spring (MODEL.md §5.5, engine/ml_spring.h): points fixed in the femur
+// paired with coincident points fixed in the insert (where the femoral points are in the
+// initial pose), F = -K_ML sum (p_i - p_i0) . I_3 along the insert's ML axis. Off while
+// stiffness is 0 or there are no points.
+struct MlSpring {
+  double stiffness_N_per_m = 0.0;
+  double damping_N_s_per_m = 0.0;
+  std::vector<Eigen::Vector3d> p_FoPoint_F;   // on the femoral component, m
+  std::vector<Eigen::Vector3d> p_IoPoint0_I;  // the coincident insert points, m
+};
+
 struct Model {
   std::string subject_name;
   double body_mass_kg = 0.0;
@@ -241,9 +284,18 @@ struct Model {
   Eigen::Vector3d p_ToAnkle_T = Eigen::Vector3d::Zero();   // ankle centre in the tibia, m
   Eigen::Vector3d p_WoGround_W = Eigen::Vector3d::Zero();  // foot-ground point in ground, m
   Eigen::Vector3d p_FootoGround_Foot = Eigen::Vector3d::Zero();
-  // Surgical placement of the tray and fixed-bearing insert in the tibia.
+  // Surgical placement of the tray in the tibia: the tray frame, which is the insert's when the
+  // bearing has not turned (a fixed bearing never does).
   Eigen::Matrix3d R_TI = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_ToIo_T = Eigen::Vector3d::Zero();
+  // The coordinates that move (docs/dynamics.md). An inactive one is held at its value in
+  // q_initial with zero speed and acceleration. The builder activates kBearingRotation for a
+  // mobile bearing and kPinRotation for a hinge pin.
+  std::array<bool, kNq> active = {true, true, true, true, true, true,  true,
+                                  true, true, true, true, true, false, false};
+  MobileBearing bearing;
+  HingePin pin;
+  MlSpring ml_spring;
 
   std::vector<LigamentBundle> ligaments;
   std::vector<MuscleFibre> muscles;

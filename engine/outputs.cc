@@ -62,6 +62,23 @@ void ForEachChannel(const Model& m, const Workspace* ws, const ChannelVisitor& o
       "internal (+) rotation of the femur relative to the tibia about the tibial axis",
       val([](const Workspace& w) { return w.q[kKneeRotation] * kDegPerRad; }));
 
+  // The mobile bearing's and the hinge pin's rotations on the tray (0 while held), and the
+  // elements that act on them.
+  out("bearing_rotation_deg", "deg",
+      "insert rotation relative to the tray about the tray's SI axis (+ = about +Y, the insert's "
+      "front turned medially in a right knee)",
+      val([](const Workspace& w) { return w.q[kBearingRotation] * kDegPerRad; }));
+  out("pin_rotation_deg", "deg", "hinge pin rotation relative to the tray about the tray's SI axis",
+      val([](const Workspace& w) { return w.q[kPinRotation] * kDegPerRad; }));
+  out("bearing_torque_N_m", "N m",
+      "torque of the tray on the insert about the tray's SI axis: the bearing's stop plus friction",
+      val([](const Workspace& w) {
+        return w.bearing_stop_torque_N_m + w.bearing_friction_torque_N_m;
+      }));
+  out("ml_spring_force_N", "N",
+      "ML spring force on the femur along the insert's ML axis (+ lateral; rotating hinge)",
+      val([](const Workspace& w) { return w.ml_spring_force_N; }));
+
   // Femoral component relative to the insert, and the condylar low points (LAP, MAP).
   for (int axis = 0; axis < 3; ++axis) {
     static const char* names[3] = {"femur_ap_mm", "femur_si_mm", "femur_ml_mm"};

@@ -29,7 +29,7 @@ void PostureMomentsOf(const Model& model, const Workspace& ws, const BodyWrenche
                 (k.p_WoBo_W - p_hip).cross(muscle.force_N[kPelvis]));
   }
   if (model.posture.ankle) {
-    for (int b : {kTibia, kInsert, kFemur, kPatella, kPelvis}) {
+    for (int b : {kTibia, kInsert, kFemur, kPatella, kPelvis, kPin}) {
       const BodyKinematics& k = ws.body[b];
       const double m = MassFactor(model, b, ws.time_s) * model.bodies[b].mass_kg;
       ankle_N_m -= (k.p_WoBcm_W - p_ankle).cross(loads * m * model.gravity_W) +

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -17,21 +18,48 @@ namespace {
 
 bool IsRotation(int i) {
   return i == kKneeFlexion || i == kKneeAdduction || i == kKneeRotation || i == kPfFlexion ||
-         i == kPfTilt || i == kPfSpin;
+         i == kPfTilt || i == kPfSpin || i == kBearingRotation || i == kPinRotation;
 }
 
-// Unknowns z: z[0] = quadriceps force (N), z[i] = q[i] for i >= 1 (flexion is held).
+// The unknowns and residuals of the active coordinates only (Model::active; the held ones
+// stay at their values and cost nothing), in fixed storage.
+using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNq, 1>;
+using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNq, kNq>;
+struct Unknowns {
+  int n = 0;
+  std::array<int, kNq> index{};  // the coordinate of each unknown; index[0] = kKneeFlexion
+  explicit Unknowns(const Model& model) {
+    for (int i = 0; i < kNq; ++i) {
+      if (model.active[i]) index[n++] = i;
+    }
+  }
+  Vector Gather(const VectorQ& q) const {
+    Vector z(n);
+    for (int k = 0; k < n; ++k) z[k] = q[index[k]];
+    return z;
+  }
+  // The coordinates of z, the held ones from `base`.
+  VectorQ Scatter(const Vector& z, VectorQ base) const {
+    for (int k = 0; k < n; ++k) base[index[k]] = z[k];
+    return base;
+  }
+};
+
+// Unknowns z: z[0] = quadriceps force (N), z[k] = q[index[k]] for k >= 1 (flexion is held).
 // Residuals: the generalised forces, scaled by their tolerances.
-VectorQ Residual(const Model& model, Workspace& ws, const VectorQ& z, double flexion) {
-  ws.q = z;
+Vector Residual(const Model& model, Workspace& ws, const Unknowns& a, const Vector& z,
+                double flexion) {
+  for (int k = 0; k < a.n; ++k) ws.q[a.index[k]] = z[k];
   ws.q[kKneeFlexion] = flexion;
   ws.u.setZero();
   ws.quadriceps_force_N = z[0];
   Forward(model, ws);
-  VectorQ r = ws.qfrc_applied - ws.qfrc_bias;
-  for (int i = 0; i < kNq; ++i) {
-    r[i] /= IsRotation(i) ? model.solver.settle_moment_tolerance_N_m
-                          : model.solver.settle_force_tolerance_N;
+  Vector r(a.n);
+  for (int k = 0; k < a.n; ++k) {
+    const int i = a.index[k];
+    r[k] = (ws.qfrc_applied[i] - ws.qfrc_bias[i]) / (IsRotation(i)
+                                                         ? model.solver.settle_moment_tolerance_N_m
+                                                         : model.solver.settle_force_tolerance_N);
   }
   return r;
 }
@@ -50,37 +78,38 @@ double StepLimit(int i) {
 // button does not resist and the unloaded patellar ligament hardly does, and carry it across
 // the trochlea's hull, where its points no longer push back; the search then ends in a false
 // equilibrium with the button millimetres inside the groove.
-VectorQ Bounded(const VectorQ& step) {
+Vector Bounded(const Unknowns& a, const Vector& step) {
   double scale = 1.0;
-  for (int i = 0; i < kNq; ++i) {
-    if (std::abs(step[i]) * scale > StepLimit(i)) scale = StepLimit(i) / std::abs(step[i]);
+  for (int k = 0; k < a.n; ++k) {
+    const double limit = StepLimit(a.index[k]);
+    if (std::abs(step[k]) * scale > limit) scale = limit / std::abs(step[k]);
   }
   return scale * step;
 }
 
-bool Converged(const VectorQ& r) { return r.allFinite() && r.cwiseAbs().maxCoeff() < 1.0; }
+bool Converged(const Vector& r) { return r.allFinite() && r.cwiseAbs().maxCoeff() < 1.0; }
 
 // Damped Newton at a held flexion (rad) from z (z[0] = F_Q), for at most max_iterations
 // iterations; z and r (its scaled residual) end at the best state found. With
 // hold_quadriceps, F_Q stays at z[0] and the flexion residual is left out (the eleven
 // positions are solved for that F_Q). Returns the iterations taken.
-int Solve(const Model& model, Workspace& ws, double flexion, bool hold_quadriceps,
-          int max_iterations, VectorQ& z, VectorQ& r) {
-  auto effective = [&](VectorQ v) {
+int Solve(const Model& model, Workspace& ws, const Unknowns& a, double flexion,
+          bool hold_quadriceps, int max_iterations, Vector& z, Vector& r) {
+  auto effective = [&](Vector v) {
     if (hold_quadriceps) v[0] = 0.0;
     return v;
   };
-  r = Residual(model, ws, z, flexion);
+  r = Residual(model, ws, a, z, flexion);
   int iterations = 0;
   for (; iterations < max_iterations && !Converged(effective(r)); ++iterations) {
-    MatrixQ J;
-    for (int j = 0; j < kNq; ++j) {
-      VectorQ zp = z;
-      const double h = j == 0 ? 1e-3 : (IsRotation(j) ? 1e-7 : 1e-8);
+    Matrix J(a.n, a.n);
+    for (int j = 0; j < a.n; ++j) {
+      Vector zp = z;
+      const double h = j == 0 ? 1e-3 : (IsRotation(a.index[j]) ? 1e-7 : 1e-8);
       zp[j] += h;
-      J.col(j) = (Residual(model, ws, zp, flexion) - r) / h;
+      J.col(j) = (Residual(model, ws, a, zp, flexion) - r) / h;
     }
-    const VectorQ re = effective(r);
+    const Vector re = effective(r);
     if (hold_quadriceps) {
       J.row(0).setZero();
       J.col(0).setZero();
@@ -88,22 +117,22 @@ int Solve(const Model& model, Workspace& ws, double flexion, bool hold_quadricep
     }
     // Newton step first, then Levenberg-Marquardt steps of growing damping when the residual
     // does not fall (contact makes the residual only piecewise smooth).
-    const MatrixQ JtJ = J.transpose() * J;
-    const VectorQ Jtr = J.transpose() * re;
-    VectorQ z_try, r_try;
+    const Matrix JtJ = J.transpose() * J;
+    const Vector Jtr = J.transpose() * re;
+    Vector z_try, r_try;
     bool improved = false;
     double lambda = 0.0;
     for (int k = 0; k < 24 && !improved; ++k) {
-      const VectorQ step = Bounded(
-          lambda == 0.0
-              ? VectorQ(J.fullPivLu().solve(-re))
-              : VectorQ((JtJ + lambda * MatrixQ(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
+      const Vector step = Bounded(
+          a, lambda == 0.0
+                 ? Vector(J.fullPivLu().solve(-re))
+                 : Vector((JtJ + lambda * Matrix(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
       // A short backtracking line search along each candidate direction.
       double alpha = 1.0;
       for (int b = 0; b < 4 && !improved; ++b, alpha *= 0.5) {
         z_try = z + alpha * step;
         z_try[0] = std::max(0.0, z_try[0]);
-        r_try = Residual(model, ws, z_try, flexion);
+        r_try = Residual(model, ws, a, z_try, flexion);
         improved = r_try.allFinite() && effective(r_try).norm() < re.norm();
       }
       lambda = lambda == 0.0 ? 1e-3 : lambda * 10.0;
@@ -119,13 +148,14 @@ int Solve(const Model& model, Workspace& ws, double flexion, bool hold_quadricep
 // a secant step of F_Q on the flexion residual, until both vanish. Slower than the joint
 // solve, but each position solve is a well-posed equilibrium of loaded components, while the
 // joint solve can stall far from equilibrium when it starts with an unloaded quadriceps.
-int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, VectorQ& r) {
-  int iterations = Solve(model, ws, flexion, true, 50, z, r);
+int SolveInTurn(const Model& model, Workspace& ws, const Unknowns& a, double flexion, Vector& z,
+                Vector& r) {
+  int iterations = Solve(model, ws, a, flexion, true, 50, z, r);
   // First F_Q step from an assumed 30 mm effective extensor arm (docs/deep_knee_bend.md §6).
   double f_prev = z[0], r_prev = r[0];
   z[0] = std::max(0.0, z[0] + r[0] * model.solver.settle_moment_tolerance_N_m / 0.03);
   for (int k = 0; k < 30; ++k) {
-    iterations += Solve(model, ws, flexion, true, 50, z, r);
+    iterations += Solve(model, ws, a, flexion, true, 50, z, r);
     if (Converged(r)) break;
     const double slope = (r[0] - r_prev) / (z[0] - f_prev);
     f_prev = z[0];
@@ -140,7 +170,7 @@ int SolveInTurn(const Model& model, Workspace& ws, double flexion, VectorQ& z, V
 // knee flexion, about -0.7 of it in a bend, docs/frames.md), and neither spins nor tilts by more
 // than 30 deg. The searches can end in equilibria outside these bounds (a patella turned
 // upside down, or spun off the groove) which balance every residual but are no knee's.
-bool PatellaPlausible(const VectorQ& z, double flexion) {
+bool PatellaPlausible(const VectorQ& z, double flexion) {  // z: the coordinates
   constexpr double deg = std::numbers::pi / 180.0;
   const double pf = z[kPfFlexion];
   return pf <= 10.0 * deg && pf >= -(std::abs(flexion) + 20.0 * deg) &&
@@ -151,31 +181,35 @@ bool PatellaPlausible(const VectorQ& z, double flexion) {
 
 SettleResult Settle(const Model& model, Workspace& ws) {
   SettleResult result;
+  const Unknowns a(model);
+  const VectorQ held = ws.q;  // the held coordinates keep their values
   const double flexion = ws.q[kKneeFlexion];
   // Starts: at a flexed start, the placement with the patella carried along the groove
   // (engine/model.h) first, then the state given (the zero-height placement).
-  std::vector<VectorQ> starts;
-  if (model.q_initial_on_groove != model.q_initial) starts.push_back(model.q_initial_on_groove);
-  starts.push_back(ws.q);
+  std::vector<Vector> starts;
+  if (model.q_initial_on_groove != model.q_initial) {
+    starts.push_back(a.Gather(model.q_initial_on_groove));
+  }
+  starts.push_back(a.Gather(ws.q));
   // The best state: a plausible patella first (PatellaPlausible), then the smaller residual.
-  VectorQ z, r;
+  Vector z, r;
   bool first = true, plausible = false;
   for (size_t s = 0; s < starts.size() && (first || !Converged(r) || !plausible); ++s) {
-    VectorQ zs = starts[s], rs;
+    Vector zs = starts[s], rs;
     zs[0] = ws.quadriceps_force_N;
-    const VectorQ z_start = zs;
-    result.iterations += Solve(model, ws, flexion, false, 100, zs, rs);
+    const Vector z_start = zs;
+    result.iterations += Solve(model, ws, a, flexion, false, 100, zs, rs);
     bool in_turn = false;
     if (!Converged(rs)) {
-      VectorQ zt = z_start, rt;
-      result.iterations += SolveInTurn(model, ws, flexion, zt, rt);
+      Vector zt = z_start, rt;
+      result.iterations += SolveInTurn(model, ws, a, flexion, zt, rt);
       if (rt.norm() < rs.norm()) {
         zs = zt;
         rs = rt;
         in_turn = true;
       }
     }
-    const bool plausible_s = PatellaPlausible(zs, flexion);
+    const bool plausible_s = PatellaPlausible(a.Scatter(zs, held), flexion);
     if (first || (plausible_s && !plausible) ||
         (plausible_s == plausible && rs.norm() < r.norm())) {
       z = zs;
@@ -186,17 +220,18 @@ SettleResult Settle(const Model& model, Workspace& ws) {
     }
     first = false;
   }
-  r = Residual(model, ws, z, flexion);  // leave ws at the final state
+  r = Residual(model, ws, a, z, flexion);  // leave ws at the final state
   result.patella_plausible = plausible;
   result.converged = Converged(r) && plausible;
   // The largest residuals; a non-finite one (a degenerate state) is reported as NaN, not lost
   // to std::max.
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (int i = 0; i < kNq; ++i) {
+  for (int k = 0; k < a.n; ++k) {
+    const int i = a.index[k];
     double& largest = IsRotation(i) ? result.max_moment_residual_N_m : result.max_force_residual_N;
     const double tolerance = IsRotation(i) ? model.solver.settle_moment_tolerance_N_m
                                            : model.solver.settle_force_tolerance_N;
-    const double v = std::abs(r[i]) * tolerance;
+    const double v = std::abs(r[k]) * tolerance;
     largest = std::isfinite(v) && std::isfinite(largest) ? std::max(largest, v) : nan;
   }
   std::ostringstream msg;

@@ -26,6 +26,27 @@ VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const
   return out;
 }
 
+void ActiveMassFactor::compute(const std::array<bool, kNq>& active, const MatrixQ& M) {
+  n_ = 0;
+  for (int i = 0; i < kNq; ++i) {
+    if (active[i]) index_[n_++] = i;
+  }
+  Block block(n_, n_);
+  for (int j = 0; j < n_; ++j) {
+    for (int i = 0; i < n_; ++i) block(i, j) = M(index_[i], index_[j]);
+  }
+  llt_.compute(block);
+}
+
+VectorQ ActiveMassFactor::solve(const VectorQ& f) const {
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNq, 1> f_active(n_);
+  for (int i = 0; i < n_; ++i) f_active[i] = f[index_[i]];
+  f_active = llt_.solve(f_active).eval();
+  VectorQ out = VectorQ::Zero();
+  for (int i = 0; i < n_; ++i) out[index_[i]] = f_active[i];
+  return out;
+}
+
 Workspace::Workspace(const Model& model) {
   const size_t nl = model.ligaments.size(), nm = model.muscles.size();
   bundle_length_m.assign(nl, 0.0);

@@ -44,6 +44,21 @@ struct BodyWrenches {
 // The generalised force of a force system: the sum over bodies of J_o^T F + J_w^T M.
 VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const BodyWrenches& w);
 
+// The mass matrix's block of the active coordinates (Model::active), factorised (Cholesky):
+// solve gives M_aa^-1 f_a on the active coordinates and 0 on the held ones, which the
+// dynamics spends no work on. The block lives in fixed storage: nothing is allocated.
+class ActiveMassFactor {
+ public:
+  void compute(const std::array<bool, kNq>& active, const MatrixQ& M);
+  VectorQ solve(const VectorQ& f) const;
+
+ private:
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNq, kNq>;
+  int n_ = 0;
+  std::array<int, kNq> index_{};  // the active coordinates, in order
+  Eigen::LLT<Block> llt_;
+};
+
 struct Workspace {
   explicit Workspace(const Model& model);
 
@@ -74,6 +89,15 @@ struct Workspace {
   std::vector<ContactResult> contact;
   std::vector<ContactScratch> contact_scratch;
 
+  // Mobile bearing and hinge pin (engine/bearing.h): torques about the tray's SI axis on the
+  // insert and on the pin from the tray, N m, and the insert's load on the tray that the
+  // friction acts under, N (0 while the coordinate is held).
+  double bearing_stop_torque_N_m = 0.0, bearing_friction_torque_N_m = 0.0;
+  double bearing_normal_force_N = 0.0;
+  double pin_stop_torque_N_m = 0.0;
+  // ML spring (engine/ml_spring.cc): its force on the femur along the insert's ML axis, N.
+  double ml_spring_force_N = 0.0;
+
   // Posture moments (Model::posture), N m (0 when off).
   Eigen::Vector3d hip_moment_N_m = Eigen::Vector3d::Zero();    // on the pelvis from the femur
   Eigen::Vector3d ankle_moment_N_m = Eigen::Vector3d::Zero();  // on the tibia from the foot
@@ -90,8 +114,8 @@ struct Workspace {
   std::array<VectorQ, kNumForceSources> qfrc;
   VectorQ qfrc_gravity, qfrc_bias, qfrc_applied;
   VectorQ qfrc_quadriceps_unit;  // generalised force per newton of F_Q (qacc is linear in F_Q)
-  MatrixQ mass_matrix;
-  Eigen::LLT<MatrixQ> mass_factor;
+  MatrixQ mass_matrix;           // held coordinates: identity rows and columns
+  ActiveMassFactor mass_factor;
   VectorQ qacc;
 
   // Reactions (Newton-Euler after qacc), N and N m, in ground.

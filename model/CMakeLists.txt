@@ -4,6 +4,7 @@
 # and the build's provenance).
 add_library(genu_model
   balance.cc
+  build_bearing.cc
   build_activity.cc
   build_placement.cc
   build_segments.cc

@@ -9,7 +9,7 @@ void ReadSegments(const Config& c, Model& m) {
   c.Number("subject.height_m");
   m.body_weight_N = m.body_mass_kg * kStandardGravity;
   for (int b = 0; b < kNumBodies; ++b) {
-    if (b == kInsert) continue;
+    if (b == kInsert || b == kPin) continue;  // implant parts: model/build_bearing.cc
     const std::string p = std::string("subject.segments.") + BodyName(b);
     BodyInertia& body = m.bodies[b];
     body.mass_kg = m.body_mass_kg * c.Number(p + ".mass_fraction");

@@ -6,6 +6,7 @@
 //                                           the controller, loading, EMG,
 //                                           the balanced trunk
 //   placement    model/build_placement.cc   implant geometry and the placed components
+//   bearing      model/build_bearing.cc     the mobile bearing, hinge pin and ML spring
 #pragma once
 
 #include <numbers>
@@ -80,6 +81,26 @@ PlacementParams ReadPlacement(const Config& c);
 // contact pairs and bodies on the model.
 void BuildImplant(const Config& c, const PlacementParams& placement, Model& m,
                   ImplantGeometry& geometry, SharedParts* shared);
+
+// The implant's turning parts (implant.bearing, .pin, .ml_spring): the coordinates they
+// activate (Model::active), the axes, stops, friction and the pin body, and the ML spring's
+// femoral points; read in the first pass with the other keys. What needs the implant built
+// (the insert's mass) is returned for SetInsertInertia.
+struct BearingParams {
+  bool mobile = false;
+  double insert_inertia_kg_m2 = 0.0;  // about SI; 0 = a uniform plate of the footprint
+  double footprint_ap_m = 0.0, footprint_ml_m = 0.0;
+};
+BearingParams ReadBearing(const Config& c, Model& m);
+
+// A mobile insert's moment of inertia about its SI axis (through its centre of mass):
+// implant.bearing.inertia_kg_m2, or a uniform plate of the footprint, m (ap^2 + ml^2) / 12
+// (0.0005 body mass, 50 x 75 mm: 2.3e-5 kg m^2 for 75 kg). A fixed insert keeps the inertia
+// placement gave it.
+void SetInsertInertia(const BearingParams& params, Model& m);
+
+// The ML spring's insert points: where its femoral points are in the initial pose (q_initial).
+void SetBearingReferences(Model& m);
 
 // Zero femur height: at the given flexion (rad), with no axial rotation, choose adduction and
 // the superior translation so that both condyles just touch their plateaus. Then zero patella

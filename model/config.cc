@@ -110,13 +110,15 @@ void Flatten(const toml::table& table, const std::string& prefix, const std::str
 }
 
 // Sections whose keys depend on a type: each embedded file under `folder` is the template of
-// the type it declares in `<section>.type`; the defaults hold `default_type`'s template.
+// the type it declares in `<section>.type`; the defaults hold `default_type`'s template. The
+// `shared` file (none: "") holds keys that every template of the section has, merged before
+// the template, so that a template may give them other defaults.
 struct TemplatedSection {
-  std::string_view section, folder, default_type;
+  std::string_view section, folder, default_type, shared;
 };
 constexpr TemplatedSection kTemplatedSections[] = {
-    {"implant", "data/implants/", "pcr"},
-    {"activity", "data/activities/", "deep_knee_bend"},
+    {"implant", "data/implants/", "pcr", "data/implant_bearing.toml"},
+    {"activity", "data/activities/", "deep_knee_bend", ""},
 };
 
 // Open member sets of a subject: members are named freely and carry the keys of the embedded
@@ -210,6 +212,9 @@ constexpr std::string_view kDefaultFiles[] = {"data/subjects/reference.toml", "d
 
 std::vector<std::string> Config::SchemaFiles() {
   std::vector<std::string> out(std::begin(kDefaultFiles), std::end(kDefaultFiles));
+  for (const TemplatedSection& s : kTemplatedSections) {
+    if (!s.shared.empty()) out.emplace_back(s.shared);
+  }
   for (const Template& t : Templates()) out.emplace_back(t.name);
   return out;
 }
@@ -242,6 +247,7 @@ Config Config::Defaults() {
     const Template* t = FindTemplate(s.section, s.default_type);
     if (!t)
       throw std::logic_error("no embedded template for the default " + std::string(s.section));
+    config.MergeShared(s.section);
     config.MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
   }
   return config;
@@ -277,7 +283,15 @@ void Config::SwitchTemplate(const std::string& section, const std::string& type,
        it != entries_.end() && it->first.compare(0, prefix.size(), prefix) == 0;) {
     it = entries_.erase(it);
   }
+  MergeShared(section);
   MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
+}
+
+void Config::MergeShared(std::string_view section) {
+  for (const TemplatedSection& s : kTemplatedSections) {
+    if (s.section != section || s.shared.empty()) continue;
+    MergeToml(EmbeddedFileText(s.shared), std::string(s.shared), /*allow_new_keys=*/true);
+  }
 }
 
 std::optional<ParsedToml> ParseToml(std::string_view text, const std::string& source,

@@ -116,6 +116,8 @@ class Config {
   T Fail(std::string_view path, const std::string& rule) const;
   void SwitchTemplate(const std::string& section, const std::string& type,
                       const std::string& source);
+  // The keys every template of a templated section shares (model/config.cc), at their defaults.
+  void MergeShared(std::string_view section);
   void MergeParsed(const ParsedToml& parsed, const std::string& source, bool allow_new_keys);
   // MergeFile with the chain of files including this one (their canonical paths), outermost
   // first, for the cycle check.

@@ -38,7 +38,9 @@ int ParseBody(const Config& c, const std::string& path) {
   for (int b = 0; b < kNumBodies; ++b) {
     if (name == BodyName(b)) return b;
   }
-  c.Problem(path, "unknown body (valid: foot, tibia, insert, femur, patella, pelvis)");
+  std::string valid;
+  for (int b = 0; b < kNumBodies; ++b) valid += std::string(b ? ", " : "") + BodyName(b);
+  c.Problem(path, "unknown body (valid: " + valid + ")");
   return kTibia;
 }
 
@@ -81,6 +83,7 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     ReadActivity(c, m);
     ReadSolver(c, m);
     const PlacementParams placement = ReadPlacement(c);
+    const BearingParams bearing = ReadBearing(c, m);
     if (type != "pcr" && type != "mesh") {
       c.Problem("implant.type", "only \"pcr\" and \"mesh\" are implemented");
     }
@@ -88,6 +91,7 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     c.ThrowIfProblems();
     ImplantGeometry geometry;
     BuildImplant(c, placement, m, geometry, shared);
+    SetInsertInertia(bearing, m);
     m.q_extension = PlaceComponents(placement, geometry, m, 0.0, nullptr);
     m.q_initial =
         PlaceComponents(placement, geometry, m, m.flexion.start_deg * kRadPerDeg, nullptr);
@@ -99,6 +103,7 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     }
     SetSlackLengths(m);
     SetActivityReferences(m);
+    SetBearingReferences(m);
   } catch (const ConfigError& e) {
     if (!c.collecting()) throw;
     c.Report(e.what());  // the problems thrown above, or one found beyond the value checks

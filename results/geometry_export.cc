@@ -142,13 +142,25 @@ VectorQ CoordinatesAtSample(const RunRecord& run, const Model& model, size_t i) 
     }
     return c->values[i];
   };
-  VectorQ q;
+  // The bearing's and the pin's rotations (files written before they existed: 0).
+  auto optional_channel = [&](const char* name) {
+    const Channel* c = run.Find(name);
+    return c && i < c->values.size() ? c->values[i] : 0.0;
+  };
+  VectorQ q = VectorQ::Zero();
+  q[kBearingRotation] = optional_channel("bearing_rotation_deg") * kRadPerDeg;
+  q[kPinRotation] = optional_channel("pin_rotation_deg") * kRadPerDeg;
   q[kKneeFlexion] = channel("flexion_deg") * kRadPerDeg;
   q[kKneeAdduction] = -channel("varus_deg") * kRadPerDeg;
   q[kKneeRotation] = channel("internal_rotation_deg") * kRadPerDeg;
+  // The femur's channels are in the insert frame, which the bearing turns on the tray about
+  // the tray's Y axis through its axis point a: p_Tray = a + R_y (p_I - a).
   const Eigen::Vector3d p_IF(channel("femur_ap_mm"), channel("femur_si_mm"),
                              channel("femur_ml_mm"));
-  const Eigen::Vector3d p_TF = model.p_ToIo_T + model.R_TI * (1e-3 * p_IF);
+  const Eigen::Vector3d a = model.bearing.p_TrayoAxis_Tray;
+  const Eigen::Vector3d p_TrayF =
+      a + Eigen::AngleAxisd(q[kBearingRotation], Eigen::Vector3d::UnitY()) * (1e-3 * p_IF - a);
+  const Eigen::Vector3d p_TF = model.p_ToIo_T + model.R_TI * p_TrayF;
   q.segment<3>(kKneeTx) = p_TF;
   q[kPfFlexion] = channel("patella_flexion_deg") * kRadPerDeg;
   q[kPfTilt] = channel("patella_tilt_deg") * kRadPerDeg;

@@ -340,13 +340,16 @@ TEST(ImplantPcr, ConfigDefaultsAreTheStructDefaultsAndEveryKeyIsRead) {
       {a.patella.reference_si_mm, b.patella.reference_si_mm},
   };
   for (size_t k = 0; k < same.size(); ++k) EXPECT_EQ(same[k].first, same[k].second) << k;
-  // Every implant key outside placement, material and the family's soft-tissue rule (read by
-  // the soft-tissue builder) is one the reader reads, and vice versa.
+  // Every implant key outside placement, material, the family's soft-tissue rule (read by
+  // the soft-tissue builder) and the turning parts every template shares (read by
+  // model/build_bearing.cc) is one the reader reads, and vice versa.
   std::set<std::string> in_file, read;
   for (const auto& [path, entry] : c.entries()) {
     if (path.rfind("implant.", 0) != 0 || path.rfind("implant.placement.", 0) == 0 ||
         path.rfind("implant.material.", 0) == 0 ||
-        path.rfind("implant.retained_ligaments.", 0) == 0) {
+        path.rfind("implant.retained_ligaments.", 0) == 0 ||
+        path.rfind("implant.bearing.", 0) == 0 || path.rfind("implant.pin.", 0) == 0 ||
+        path.rfind("implant.ml_spring.", 0) == 0) {
       continue;
     }
     in_file.insert(path);

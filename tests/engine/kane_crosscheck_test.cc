@@ -115,8 +115,12 @@ std::string Json(const BodyInertia& b) {
          ", \"inertia_Bcm_B\": " + Json(b.inertia_Bcm_B) + "}";
 }
 
+// The knee's twelve coordinates (femur on tibia, patella on femur), which the SymPy derivation
+// covers; the bearing's and the pin's follow them.
+constexpr int kKnee = 12;
+
 struct State {
-  VectorQ q, u;
+  VectorQ q = VectorQ::Zero(), u = VectorQ::Zero();
 };
 
 std::string ReferenceInput(const Model& m, const std::vector<State>& states) {
@@ -140,8 +144,8 @@ std::string ReferenceInput(const Model& m, const std::vector<State>& states) {
        ", \"p_P\": " + Json(kPatellaForcePoint_P) + "}";
   s += ", \"states\": [";
   for (size_t k = 0; k < states.size(); ++k) {
-    const std::vector<double> q(states[k].q.data(), states[k].q.data() + kNq);
-    const std::vector<double> u(states[k].u.data(), states[k].u.data() + kNq);
+    const std::vector<double> q(states[k].q.data(), states[k].q.data() + kKnee);
+    const std::vector<double> u(states[k].u.data(), states[k].u.data() + kKnee);
     s += (k ? ", " : "") + std::string("{\"q\": ") + Json(q) + ", \"u\": " + Json(u) + "}";
   }
   return s + "]}\n";
@@ -225,11 +229,11 @@ TEST(KaneCrossCheck, SpatialKneeMatchesSympyKanesMethod) {
   };
   std::vector<State> states(8);
   for (State& s : states) {
-    s.q << uniform(0.1, 1.9), signed_uniform(0.05, 0.2), signed_uniform(0.05, 0.4),
+    s.q.head<kKnee>() << uniform(0.1, 1.9), signed_uniform(0.05, 0.2), signed_uniform(0.05, 0.4),
         signed_uniform(0.003, 0.02), uniform(0.005, 0.04), signed_uniform(0.002, 0.01),
         signed_uniform(0.1, 0.6), signed_uniform(0.05, 0.3), signed_uniform(0.05, 0.3),
         uniform(0.02, 0.06), signed_uniform(0.005, 0.03), signed_uniform(0.002, 0.01);
-    for (int i = 0; i < kNq; ++i) {
+    for (int i = 0; i < kKnee; ++i) {
       s.u[i] = i % 6 < 3 ? signed_uniform(0.5, 3.0) : signed_uniform(0.05, 0.3);
     }
   }
@@ -237,7 +241,7 @@ TEST(KaneCrossCheck, SpatialKneeMatchesSympyKanesMethod) {
   const std::string output = RunReference(ReferenceInput(model, states));
   ASSERT_FALSE(output.empty()) << "tests/engine/kane_reference.py failed";
   const std::vector<double> numbers = ResultNumbers(output);
-  constexpr int kPerState = kNq * kNq + kNq;
+  constexpr int kPerState = kKnee * kKnee + kKnee;
   ASSERT_EQ(numbers.size(), states.size() * kPerState);
 
   double worst_M = 0.0, worst_f = 0.0;
@@ -248,15 +252,23 @@ TEST(KaneCrossCheck, SpatialKneeMatchesSympyKanesMethod) {
     EvaluateGravityAndPatellaForce(model, ws);
     const VectorQ f_genu = ws.qfrc_applied - ws.qfrc_bias;
     const double* ref = numbers.data() + kPerState * k;
-    const MatrixQ M_ref = Eigen::Map<const Eigen::Matrix<double, kNq, kNq, Eigen::RowMajor>>(ref);
-    const VectorQ f_ref = Eigen::Map<const VectorQ>(ref + kNq * kNq);
-    const double e_M = MatrixError(ws.mass_matrix, M_ref);
-    const double e_f = VectorError(f_genu, f_ref, M_ref);
+    // The knee's block; the held bearing and pin rows are the identity, without force.
+    using MatrixK = Eigen::Matrix<double, kKnee, kKnee>;
+    using VectorK = Eigen::Matrix<double, kKnee, 1>;
+    const MatrixK M_ref =
+        Eigen::Map<const Eigen::Matrix<double, kKnee, kKnee, Eigen::RowMajor>>(ref);
+    const VectorK f_ref = Eigen::Map<const VectorK>(ref + kKnee * kKnee);
+    const MatrixK M_genu = ws.mass_matrix.topLeftCorner<kKnee, kKnee>();
+    const double e_M = MatrixError(M_genu, M_ref);
+    const double e_f = VectorError(VectorK(f_genu.head<kKnee>()), f_ref, M_ref);
+    EXPECT_EQ(ws.mass_matrix.bottomRows<kNq - kKnee>(),
+              (MatrixQ::Identity().bottomRows<kNq - kKnee>()));
+    EXPECT_EQ(f_genu.tail<kNq - kKnee>(), (Eigen::Matrix<double, kNq - kKnee, 1>::Zero()));
     worst_M = std::max(worst_M, e_M);
     worst_f = std::max(worst_f, e_f);
     // Round-off is ~1e-15 (docs/dynamics.md); 1e-13 leaves two orders for other compilers and
     // libraries.
-    EXPECT_LT(e_M, 1e-13) << "state " << k << "\ngenu\n" << ws.mass_matrix << "\nsympy\n" << M_ref;
+    EXPECT_LT(e_M, 1e-13) << "state " << k << "\ngenu\n" << M_genu << "\nsympy\n" << M_ref;
     EXPECT_LT(e_f, 1e-13) << "state " << k << "\ngenu  " << f_genu.transpose() << "\nsympy "
                           << f_ref.transpose();
   }
@@ -277,7 +289,8 @@ Model FullModel(bool foot_moves) {
     m.motion.foot_rotation_deg[2].c = {0.0, 0.1, -2e-4, 1e-6};
     m.motion.foot_start_flexion_deg = -30.0;  // moving at every state tested
   }
-  m.q_initial << 0.35, 0.02, -0.03, 0.001, 0.03, 0.002, 0.2, 0.05, -0.04, 0.045, 0.01, 0.003;
+  m.q_initial.head<kKnee>() << 0.35, 0.02, -0.03, 0.001, 0.03, 0.002, 0.2, 0.05, -0.04, 0.045, 0.01,
+      0.003;
 
   // Each bundle's slack length gives it the stated strain at q_initial.
   Workspace ws(m);
@@ -314,6 +327,44 @@ Model FullModel(bool foot_moves) {
   return m;
 }
 
+// The same knee with its turning parts active: a mobile insert on an axis off the tray's
+// origin, a hinge pin body with its own axis and an off-axis centre of mass, and their stops
+// (without damping), and an ML spring without damping between two femoral points and the
+// insert; every turning part off its rest.
+Model TurningPartsModel(bool foot_moves) {
+  Model m = FullModel(foot_moves);
+  m.active[kBearingRotation] = m.active[kPinRotation] = true;
+  m.bearing.p_TrayoAxis_Tray = Eigen::Vector3d(0.004, 0.0, -0.003);
+  m.bearing.stop = {0.05, 3.0, 0.0};  // rad, N m/rad, N m s/rad
+  m.pin.p_TrayoAxis_Tray = Eigen::Vector3d(-0.006, 0.0, 0.002);
+  m.pin.stop = {0.04, 2.0, 0.0};
+  m.bodies[kPin] = Body(0.09, {-0.005, 0.01, 0.003}, Inertia(3e-5, 2.5e-6, 2.8e-5, 1e-6, 0.0, 0.0));
+  m.q_initial[kBearingRotation] = 0.02;
+  m.q_initial[kPinRotation] = -0.03;
+  m.ml_spring.stiffness_N_per_m = 2e4;
+  m.ml_spring.p_FoPoint_F = {{0.0, 0.0, -0.02}, {0.002, 0.001, 0.022}};
+  // The insert points the femoral points coincide with, 1 mm off in ML so that it pulls.
+  std::array<Mat3<double>, kNumBodies> R;
+  std::array<Vec3<double>, kNumBodies> p;
+  BodyPoses<double>(m, m.q_initial.data(), 0.0, R, p);
+  Eigen::Matrix3d R_WF, R_WI;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R_WF(i, j) = R[kFemur].m[i][j], R_WI(i, j) = R[kInsert].m[i][j];
+  }
+  const Eigen::Vector3d p_WF(p[kFemur].x, p[kFemur].y, p[kFemur].z);
+  const Eigen::Vector3d p_WI(p[kInsert].x, p[kInsert].y, p[kInsert].z);
+  for (const Eigen::Vector3d& p_F : m.ml_spring.p_FoPoint_F) {
+    m.ml_spring.p_IoPoint0_I.push_back(R_WI.transpose() * (p_WF + R_WF * p_F - p_WI) +
+                                       Eigen::Vector3d(0.0, 0.0, 1e-3));
+  }
+  return m;
+}
+
+// The models the checks below run on: the knee with its turning parts held, then active.
+std::vector<Model> KneeModels(bool foot_moves) {
+  return {FullModel(foot_moves), TurningPartsModel(foot_moves)};
+}
+
 double KineticEnergy(const Model& model, const Workspace& ws) {
   double t = 0.0;
   for (int b = 0; b < kNumBodies; ++b) {
@@ -325,51 +376,60 @@ double KineticEnergy(const Model& model, const Workspace& ws) {
 }
 
 TEST(Dynamics, MassMatrixIsSymmetricPositiveDefiniteAndMatchesKineticEnergy) {
-  const Model model = FullModel(/*foot_moves=*/true);
-  Workspace ws(model);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  double worst_symmetry = 0.0, worst_hessian = 0.0;
-  for (int trial = 0; trial < 5; ++trial) {
-    VectorQ q = model.q_initial, u;
-    for (int i = 0; i < kNq; ++i) {
-      q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
-      u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
-    }
-    ws.q = q;
-    ws.u = u;
-    Forward(model, ws);
-    const MatrixQ M = ws.mass_matrix;
-    const double scale = M.cwiseAbs().maxCoeff();
-    worst_symmetry = std::max(worst_symmetry, (M - M.transpose()).cwiseAbs().maxCoeff() / scale);
-    EXPECT_EQ(Eigen::LLT<MatrixQ>(M).info(), Eigen::Success);
-
-    // T(u) is quadratic in u, so central second differences are exact but for round-off.
-    auto energy = [&](const VectorQ& speeds) {
-      ws.u = speeds;
-      ComputeKinematics(model, ws);
-      return KineticEnergy(model, ws);
-    };
-    const double h = 0.1;
-    MatrixQ H;
-    for (int i = 0; i < kNq; ++i) {
-      for (int j = 0; j < kNq; ++j) {
-        VectorQ pp = u, pm = u, mp = u, mm = u;
-        pp[i] += h, pp[j] += h;
-        pm[i] += h, pm[j] -= h;
-        mp[i] -= h, mp[j] += h;
-        mm[i] -= h, mm[j] -= h;
-        H(i, j) = (energy(pp) - energy(pm) - energy(mp) + energy(mm)) / (4.0 * h * h);
+  // On the knee with its turning parts held (their rows the identity) and active.
+  for (const Model& model : KneeModels(/*foot_moves=*/true)) {
+    const char* which = model.active[kBearingRotation] ? "turning parts active" : "held";
+    Workspace ws(model);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    double worst_symmetry = 0.0, worst_hessian = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+      VectorQ q = model.q_initial, u = VectorQ::Zero();
+      for (int i = 0; i < kNq; ++i) {
+        if (!model.active[i]) continue;
+        q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
+        u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
       }
+      ws.q = q;
+      ws.u = u;
+      Forward(model, ws);
+      const MatrixQ M = ws.mass_matrix;
+      const double scale = M.cwiseAbs().maxCoeff();
+      worst_symmetry = std::max(worst_symmetry, (M - M.transpose()).cwiseAbs().maxCoeff() / scale);
+      EXPECT_EQ(Eigen::LLT<MatrixQ>(M).info(), Eigen::Success);
+
+      // T(u) is quadratic in u, so central second differences are exact but for round-off.
+      // A held coordinate's row and column are the identity.
+      auto energy = [&](const VectorQ& speeds) {
+        ws.u = speeds;
+        ComputeKinematics(model, ws);
+        return KineticEnergy(model, ws);
+      };
+      const double h = 0.1;
+      MatrixQ H = MatrixQ::Identity();
+      for (int i = 0; i < kNq; ++i) {
+        for (int j = 0; j < kNq; ++j) {
+          if (!model.active[i] || !model.active[j]) {
+            EXPECT_EQ(M(i, j), i == j ? 1.0 : 0.0) << which << " " << i << ", " << j;
+            continue;
+          }
+          VectorQ pp = u, pm = u, mp = u, mm = u;
+          pp[i] += h, pp[j] += h;
+          pm[i] += h, pm[j] -= h;
+          mp[i] -= h, mp[j] += h;
+          mm[i] -= h, mm[j] -= h;
+          H(i, j) = (energy(pp) - energy(pm) - energy(mp) + energy(mm)) / (4.0 * h * h);
+        }
+      }
+      worst_hessian = std::max(worst_hessian, MatrixError(H, M));
     }
-    worst_hessian = std::max(worst_hessian, MatrixError(H, M));
+    EXPECT_LT(worst_symmetry, 1e-12) << which;
+    EXPECT_LT(worst_hessian, 1e-6) << which;
+    RecordProperty(std::string("worst_symmetry_rel ") + which, Json(worst_symmetry));
+    RecordProperty(std::string("worst_hessian_rel ") + which, Json(worst_hessian));
+    std::printf("Mass matrix (%s): asymmetry %.2e, |d2T/du2 - M| %.2e (relative)\n", which,
+                worst_symmetry, worst_hessian);
   }
-  EXPECT_LT(worst_symmetry, 1e-12);
-  EXPECT_LT(worst_hessian, 1e-6);
-  RecordProperty("worst_symmetry_rel", Json(worst_symmetry));
-  RecordProperty("worst_hessian_rel", Json(worst_hessian));
-  std::printf("Mass matrix: asymmetry %.2e, |d2T/du2 - M| %.2e (relative)\n", worst_symmetry,
-              worst_hessian);
 }
 
 TEST(Dynamics, BiasAndGravityForcesMatchLagrangesEquations) {
@@ -378,73 +438,80 @@ TEST(Dynamics, BiasAndGravityForcesMatchLagrangesEquations) {
   // all by central differences of T and V_g in 3D, with the foot moving (the Kane check keeps
   // it fixed). The gyroscopic terms w x I w do no work, so the energy test cannot see them;
   // this test and the Kane check do.
-  const Model model = FullModel(/*foot_moves=*/true);
-  Workspace ws(model);
-  auto kinetic = [&](const VectorQ& q, const VectorQ& u) {
-    ws.q = q;
-    ws.u = u;
-    ComputeKinematics(model, ws);
-    return KineticEnergy(model, ws);
-  };
-  auto gravity_potential = [&](const VectorQ& q) {
-    ws.q = q;
-    ws.u.setZero();
-    ComputeKinematics(model, ws);
-    double v = 0.0;
-    for (int b = 0; b < kNumBodies; ++b) {
-      v -= model.bodies[b].mass_kg * model.gravity_W.dot(ws.body[b].p_WoBcm_W);
-    }
-    return v;
-  };
-  // T is quadratic in u: central differences in u are exact but for round-off.
-  auto momentum = [&](const VectorQ& q, const VectorQ& u) {
-    VectorQ p;
-    for (int i = 0; i < kNq; ++i) {
-      VectorQ up = u, um = u;
-      up[i] += 1.0;
-      um[i] -= 1.0;
-      p[i] = (kinetic(q, up) - kinetic(q, um)) / 2.0;
-    }
-    return p;
-  };
+  for (const Model& model : KneeModels(/*foot_moves=*/true)) {
+    const char* which = model.active[kBearingRotation] ? "turning parts active" : "held";
+    Workspace ws(model);
+    auto kinetic = [&](const VectorQ& q, const VectorQ& u) {
+      ws.q = q;
+      ws.u = u;
+      ComputeKinematics(model, ws);
+      return KineticEnergy(model, ws);
+    };
+    auto gravity_potential = [&](const VectorQ& q) {
+      ws.q = q;
+      ws.u.setZero();
+      ComputeKinematics(model, ws);
+      double v = 0.0;
+      for (int b = 0; b < kNumBodies; ++b) {
+        v -= model.bodies[b].mass_kg * model.gravity_W.dot(ws.body[b].p_WoBcm_W);
+      }
+      return v;
+    };
+    // T is quadratic in u: central differences in u are exact but for round-off.
+    auto momentum = [&](const VectorQ& q, const VectorQ& u) {
+      VectorQ p = VectorQ::Zero();
+      for (int i = 0; i < kNq; ++i) {
+        if (!model.active[i]) continue;  // held: no speed, no equation
+        VectorQ up = u, um = u;
+        up[i] += 1.0;
+        um[i] -= 1.0;
+        p[i] = (kinetic(q, up) - kinetic(q, um)) / 2.0;
+      }
+      return p;
+    };
 
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  double worst_bias = 0.0, worst_gravity = 0.0;
-  for (int trial = 0; trial < 5; ++trial) {
-    VectorQ q = model.q_initial, u;
-    for (int i = 0; i < kNq; ++i) {
-      q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
-      u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    double worst_bias = 0.0, worst_gravity = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+      VectorQ q = model.q_initial, u = VectorQ::Zero();
+      for (int i = 0; i < kNq; ++i) {
+        if (!model.active[i]) continue;
+        q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
+        u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
+      }
+      const double h = 1e-5;
+      const VectorQ dp_dt = (momentum(q + h * u, u) - momentum(q - h * u, u)) / (2.0 * h);
+      VectorQ dT_dq = VectorQ::Zero(), dV_dq = VectorQ::Zero();
+      for (int i = 0; i < kNq; ++i) {
+        if (!model.active[i]) continue;
+        VectorQ qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        dT_dq[i] = (kinetic(qp, u) - kinetic(qm, u)) / (2.0 * h);
+        dV_dq[i] = (gravity_potential(qp) - gravity_potential(qm)) / (2.0 * h);
+      }
+      ws.q = q;
+      ws.u = u;
+      Forward(model, ws);
+      const VectorQ bias_lagrange = dp_dt - dT_dq;
+      const VectorQ gravity_lagrange = -dV_dq;
+      const double e_bias = VectorError(ws.qfrc_bias, bias_lagrange, ws.mass_matrix);
+      const double e_gravity = VectorError(ws.qfrc_gravity, gravity_lagrange, ws.mass_matrix);
+      EXPECT_LT(e_bias, 1e-6) << which << " trial " << trial << "\nKane     "
+                              << ws.qfrc_bias.transpose() << "\nLagrange "
+                              << bias_lagrange.transpose();
+      EXPECT_LT(e_gravity, 1e-6) << which << " trial " << trial << "\nKane     "
+                                 << ws.qfrc_gravity.transpose() << "\nLagrange "
+                                 << gravity_lagrange.transpose();
+      worst_bias = std::max(worst_bias, e_bias);
+      worst_gravity = std::max(worst_gravity, e_gravity);
     }
-    const double h = 1e-5;
-    const VectorQ dp_dt = (momentum(q + h * u, u) - momentum(q - h * u, u)) / (2.0 * h);
-    VectorQ dT_dq, dV_dq;
-    for (int i = 0; i < kNq; ++i) {
-      VectorQ qp = q, qm = q;
-      qp[i] += h;
-      qm[i] -= h;
-      dT_dq[i] = (kinetic(qp, u) - kinetic(qm, u)) / (2.0 * h);
-      dV_dq[i] = (gravity_potential(qp) - gravity_potential(qm)) / (2.0 * h);
-    }
-    ws.q = q;
-    ws.u = u;
-    Forward(model, ws);
-    const VectorQ bias_lagrange = dp_dt - dT_dq;
-    const VectorQ gravity_lagrange = -dV_dq;
-    const double e_bias = VectorError(ws.qfrc_bias, bias_lagrange, ws.mass_matrix);
-    const double e_gravity = VectorError(ws.qfrc_gravity, gravity_lagrange, ws.mass_matrix);
-    EXPECT_LT(e_bias, 1e-6) << "trial " << trial << "\nKane     " << ws.qfrc_bias.transpose()
-                            << "\nLagrange " << bias_lagrange.transpose();
-    EXPECT_LT(e_gravity, 1e-6) << "trial " << trial << "\nKane     " << ws.qfrc_gravity.transpose()
-                               << "\nLagrange " << gravity_lagrange.transpose();
-    worst_bias = std::max(worst_bias, e_bias);
-    worst_gravity = std::max(worst_gravity, e_gravity);
+    RecordProperty(std::string("worst_bias_rel ") + which, Json(worst_bias));
+    RecordProperty(std::string("worst_gravity_rel ") + which, Json(worst_gravity));
+    std::printf("Lagrange's equations (%s): bias forces %.2e, gravity %.2e (relative)\n", which,
+                worst_bias, worst_gravity);
   }
-  RecordProperty("worst_bias_rel", Json(worst_bias));
-  RecordProperty("worst_gravity_rel", Json(worst_gravity));
-  std::printf("Lagrange's equations: bias forces %.2e, gravity %.2e (relative)\n", worst_bias,
-              worst_gravity);
 }
 
 // The elastic energy of a Blankevoort bundle, the integral of engine/ligament.h's law from the
@@ -461,8 +528,15 @@ double BlankevoortPotential(const BlankevoortBundle& b, double length_m) {
 
 struct Energy {
   double kinetic, gravity, ligaments, quadriceps;
-  double Total() const { return kinetic + gravity + ligaments + quadriceps; }
+  double turning = 0.0;  // the stops' and the ML spring's elastic energy
+  double Total() const { return kinetic + gravity + ligaments + quadriceps + turning; }
 };
+
+// The elastic energy of a stop beyond its angle: k (|theta| - theta_stop)^2 / 2.
+double StopPotential(const RotationalStop& stop, double theta) {
+  const double excess = std::max(0.0, std::abs(theta) - stop.angle_rad);
+  return 0.5 * stop.stiffness_N_m_per_rad * excess * excess;
+}
 
 Energy EnergyOf(const Model& model, const Workspace& ws) {
   Energy e{KineticEnergy(model, ws), 0.0, 0.0, 0.0};
@@ -475,6 +549,19 @@ Energy EnergyOf(const Model& model, const Workspace& ws) {
   // A constant tension F along a line pulls its ends together: potential + F L.
   for (size_t i = 0; i < model.muscles.size(); ++i) {
     e.quadriceps += ws.fibre_force_N[i] * ws.fibre_length_m[i];
+  }
+  // The turning parts: their stops, and the ML spring, K/2 sum d_i^2 with d_i the ML offset of
+  // each femoral point from its insert point in the insert frame.
+  if (model.active[kBearingRotation]) {
+    e.turning += StopPotential(model.bearing.stop, ws.q[kBearingRotation]);
+  }
+  if (model.active[kPinRotation]) e.turning += StopPotential(model.pin.stop, ws.q[kPinRotation]);
+  const BodyKinematics &f = ws.body[kFemur], &ins = ws.body[kInsert];
+  for (size_t i = 0; i < model.ml_spring.p_FoPoint_F.size(); ++i) {
+    const Eigen::Vector3d x = f.p_WoBo_W + f.R_WB * model.ml_spring.p_FoPoint_F[i];
+    const double d =
+        (ins.R_WB.transpose() * (x - ins.p_WoBo_W) - model.ml_spring.p_IoPoint0_I[i]).z();
+    e.turning += 0.5 * model.ml_spring.stiffness_N_per_m * d * d;
   }
   return e;
 }
@@ -503,7 +590,7 @@ TEST(Dynamics, ConservativeSystemConservesEnergy) {
   }
 
   Workspace ws(model);
-  ws.u << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
+  ws.u.head<kKnee>() << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
   ws.quadriceps_force_N = 100.0;
   Forward(model, ws);
   const Energy e0 = EnergyOf(model, ws);
@@ -542,6 +629,61 @@ TEST(Dynamics, ConservativeSystemConservesEnergy) {
           .c_str());
 }
 
+// The conservative knee of the test above with its turning parts active (TurningPartsModel):
+// the insert and the pin spin into their stops and the ML spring pulls the femur, so T + V
+// with the stops' and the spring's energies is constant. Their inertias are raised so that
+// their motion carries energy the check can see: insert 2e-3 and pin 1e-3 kg m^2 about SI.
+TEST(Dynamics, ConservativeSystemWithTheBearingAndPinTurningConservesEnergy) {
+  Model model = TurningPartsModel(/*foot_moves=*/false);
+  model.gravity_W = Eigen::Vector3d(0.0, 9.81, 0.0);
+  model.bodies[kInsert].inertia_Bcm_B(1, 1) = 2e-3;
+  model.bodies[kPin].inertia_Bcm_B = Inertia(1.2e-3, 1e-3, 1.1e-3, 1e-5, 0.0, 2e-5);
+  model.solver.integrator = IntegratorKind::kDormandPrince45;
+  model.solver.relative_tolerance = 1e-10;
+  model.solver.absolute_tolerance = 1e-12;
+  model.solver.absolute_tolerance_speed = 1e-10;
+  model.solver.max_step_s = 1e-3;
+
+  Workspace ws(model);
+  ws.u.head<kKnee>() << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
+  ws.u[kBearingRotation] = 3.0;
+  ws.u[kPinRotation] = -4.0;
+  ws.quadriceps_force_N = 100.0;
+  Forward(model, ws);
+  const Energy e0 = EnergyOf(model, ws);
+
+  IntegratorState state;
+  IntegratorStats stats;
+  double worst_drift = 0.0, max_kinetic = e0.kinetic, max_turning = e0.turning;
+  double bearing_min = ws.q[kBearingRotation], bearing_max = bearing_min;
+  double pin_min = ws.q[kPinRotation], pin_max = pin_min;
+  for (int k = 1; k <= 100; ++k) {
+    ASSERT_EQ(Integrate(model, ws, 0.005 * k, state, stats), StepStatus::kOk) << "at " << ws.time_s;
+    const Energy e = EnergyOf(model, ws);
+    worst_drift = std::max(worst_drift, std::abs(e.Total() - e0.Total()));
+    max_kinetic = std::max(max_kinetic, e.kinetic);
+    max_turning = std::max(max_turning, e.turning);
+    bearing_min = std::min(bearing_min, ws.q[kBearingRotation]);
+    bearing_max = std::max(bearing_max, ws.q[kBearingRotation]);
+    pin_min = std::min(pin_min, ws.q[kPinRotation]);
+    pin_max = std::max(pin_max, ws.q[kPinRotation]);
+  }
+  // Both parts went beyond their stops on both sides: the stops' energy was exchanged.
+  EXPECT_GT(bearing_max, model.bearing.stop.angle_rad);
+  EXPECT_LT(bearing_min, -model.bearing.stop.angle_rad);
+  EXPECT_GT(pin_max, model.pin.stop.angle_rad);
+  EXPECT_LT(pin_min, -model.pin.stop.angle_rad);
+  const double relative = worst_drift / max_kinetic;
+  EXPECT_LT(relative, 1e-6) << "drift " << worst_drift << " J, max kinetic " << max_kinetic << " J";
+  RecordProperty("energy_drift_rel", Json(relative));
+  std::printf(
+      "Energy with the bearing and pin turning over 0.5 s (%ld steps): drift %.2e J, max T %.3f "
+      "J, relative %.2e; stops and ML spring up to %.3e J; bearing %.3f..%.3f rad, pin "
+      "%.3f..%.3f rad\n",
+      stats.steps, worst_drift, max_kinetic, relative, max_turning, bearing_min, bearing_max,
+      pin_min, pin_max);
+}
+
 // Every integrator against a reference solution: the conservative system of the test above over
 // 0.1 s from the same start, with a step cap (50 ms) far above what the error control picks, so
 // that the control alone keeps the solution accurate. The reference is Dormand-Prince at
@@ -560,7 +702,7 @@ TEST(Integrators, EveryMethodConvergesToATightReferenceWithItsTolerance) {
     model.solver.absolute_tolerance_speed = rtol;
     model.solver.max_step_s = 0.05;
     Workspace ws(model);
-    ws.u << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
+    ws.u.head<kKnee>() << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
     ws.quadriceps_force_N = 100.0;
     Forward(model, ws);
     IntegratorState state;
@@ -609,82 +751,91 @@ Poses PosesAt(const Model& model, const VectorQ& q) {
 }
 
 TEST(Kinematics, JacobiansMatchFiniteDifferencesOfPoses) {
-  const Model model = FullModel(/*foot_moves=*/true);
-  Workspace ws(model);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  double worst = 0.0;
-  for (int trial = 0; trial < 5; ++trial) {
-    for (int i = 0; i < kNq; ++i) {
-      ws.q[i] = model.q_initial[i] + (i == kKneeFlexion ? 0.6 : 0.2) * unit(rng);
-      ws.u[i] = unit(rng);
-    }
-    ComputeKinematics(model, ws);
-    const double h = 1e-6;
-    for (int i = 0; i < kNq; ++i) {
-      VectorQ qp = ws.q, qm = ws.q;
-      qp[i] += h;
-      qm[i] -= h;
-      const Poses P = PosesAt(model, qp), Q = PosesAt(model, qm);
+  for (const Model& model : KneeModels(/*foot_moves=*/true)) {
+    Workspace ws(model);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    double worst = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+      for (int i = 0; i < kNq; ++i) {
+        const bool moves = model.active[i];
+        ws.q[i] = model.q_initial[i] + (moves ? (i == kKneeFlexion ? 0.6 : 0.2) * unit(rng) : 0.0);
+        ws.u[i] = moves ? unit(rng) : 0.0;
+      }
+      ComputeKinematics(model, ws);
+      const double h = 1e-6;
+      for (int i = 0; i < kNq; ++i) {
+        if (!model.active[i]) continue;  // held: its column is not used
+        VectorQ qp = ws.q, qm = ws.q;
+        qp[i] += h;
+        qm[i] -= h;
+        const Poses P = PosesAt(model, qp), Q = PosesAt(model, qm);
+        for (int b = 0; b < kNumBodies; ++b) {
+          const BodyKinematics& k = ws.body[b];
+          const Eigen::Vector3d& c = model.bodies[b].p_BoBcm_B;
+          const Eigen::Vector3d w = Vee((P.R[b] - Q.R[b]) / (2 * h) * k.R_WB.transpose());
+          const Eigen::Vector3d v_o = (P.p[b] - Q.p[b]) / (2 * h);
+          const Eigen::Vector3d v_cm = (P.p[b] + P.R[b] * c - Q.p[b] - Q.R[b] * c) / (2 * h);
+          // Errors against the scale of 1 rad/rad and the hip's 0.4 m lever.
+          worst = std::max({worst, (k.J_w.col(i) - w).norm(), (k.J_o.col(i) - v_o).norm() / 0.4,
+                            (k.J_cm.col(i) - v_cm).norm() / 0.4});
+        }
+      }
+      // The velocities of the motion pass are the Jacobians times u.
       for (int b = 0; b < kNumBodies; ++b) {
         const BodyKinematics& k = ws.body[b];
-        const Eigen::Vector3d& c = model.bodies[b].p_BoBcm_B;
-        const Eigen::Vector3d w = Vee((P.R[b] - Q.R[b]) / (2 * h) * k.R_WB.transpose());
-        const Eigen::Vector3d v_o = (P.p[b] - Q.p[b]) / (2 * h);
-        const Eigen::Vector3d v_cm = (P.p[b] + P.R[b] * c - Q.p[b] - Q.R[b] * c) / (2 * h);
-        // Errors against the scale of 1 rad/rad and the hip's 0.4 m lever.
-        worst = std::max({worst, (k.J_w.col(i) - w).norm(), (k.J_o.col(i) - v_o).norm() / 0.4,
-                          (k.J_cm.col(i) - v_cm).norm() / 0.4});
+        EXPECT_LT((k.J_w * ws.u - k.w_WB_W).norm(), 1e-12) << BodyName(b);
+        EXPECT_LT((k.J_o * ws.u - k.v_WBo_W).norm(), 1e-12) << BodyName(b);
+        EXPECT_LT((k.J_cm * ws.u - k.v_WBcm_W).norm(), 1e-12) << BodyName(b);
       }
     }
-    // The velocities of the motion pass are the Jacobians times u.
-    for (int b = 0; b < kNumBodies; ++b) {
-      const BodyKinematics& k = ws.body[b];
-      EXPECT_LT((k.J_w * ws.u - k.w_WB_W).norm(), 1e-12) << BodyName(b);
-      EXPECT_LT((k.J_o * ws.u - k.v_WBo_W).norm(), 1e-12) << BodyName(b);
-      EXPECT_LT((k.J_cm * ws.u - k.v_WBcm_W).norm(), 1e-12) << BodyName(b);
-    }
+    EXPECT_LT(worst, 1e-8);
+    RecordProperty(model.active[kBearingRotation] ? "worst_jacobian_error turning parts active"
+                                                  : "worst_jacobian_error held",
+                   Json(worst));
+    std::printf("Jacobians vs central differences of poses: %.2e\n", worst);
   }
-  EXPECT_LT(worst, 1e-8);
-  RecordProperty("worst_jacobian_error", Json(worst));
-  std::printf("Jacobians vs central differences of poses: %.2e\n", worst);
 }
 
 TEST(Kinematics, BiasAccelerationsMatchFiniteDifferencesOfVelocities) {
   // Along q(s) = q + u s with u fixed (zero generalised acceleration) the accelerations are
   // the bias terms: d/ds of the velocities at (q + u s, u).
-  const Model model = FullModel(/*foot_moves=*/true);
-  Workspace ws(model), wp(model), wm(model);
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  double worst = 0.0;
-  for (int trial = 0; trial < 5; ++trial) {
-    for (int i = 0; i < kNq; ++i) {
-      ws.q[i] = model.q_initial[i] + (i == kKneeFlexion ? 0.6 : 0.2) * unit(rng);
-      ws.u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
+  for (const Model& model : KneeModels(/*foot_moves=*/true)) {
+    Workspace ws(model), wp(model), wm(model);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    double worst = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+      for (int i = 0; i < kNq; ++i) {
+        const bool moves = model.active[i];
+        ws.q[i] = model.q_initial[i] + (moves ? (i == kKneeFlexion ? 0.6 : 0.2) * unit(rng) : 0.0);
+        ws.u[i] = moves ? (i % 6 < 3 ? 2.0 : 0.2) * unit(rng) : 0.0;
+      }
+      const double h = 1e-6;
+      wp.u = wm.u = ws.u;
+      wp.q = ws.q + h * ws.u;
+      wm.q = ws.q - h * ws.u;
+      ComputeKinematics(model, ws);
+      ComputeKinematics(model, wp);
+      ComputeKinematics(model, wm);
+      for (int b = 0; b < kNumBodies; ++b) {
+        const BodyKinematics &k = ws.body[b], &p = wp.body[b], &m = wm.body[b];
+        const Eigen::Vector3d alpha = (p.w_WB_W - m.w_WB_W) / (2 * h);
+        const Eigen::Vector3d a_o = (p.v_WBo_W - m.v_WBo_W) / (2 * h);
+        const Eigen::Vector3d a_cm = (p.v_WBcm_W - m.v_WBcm_W) / (2 * h);
+        const double scale = 1.0 + alpha.norm() + a_cm.norm() + a_o.norm();
+        const double e = std::max({(k.alpha_bias_W - alpha).norm(), (k.a_bias_Bo_W - a_o).norm(),
+                                   (k.a_bias_Bcm_W - a_cm).norm()}) /
+                         scale;
+        EXPECT_LT(e, 1e-6) << BodyName(b) << " trial " << trial;
+        worst = std::max(worst, e);
+      }
     }
-    const double h = 1e-6;
-    wp.u = wm.u = ws.u;
-    wp.q = ws.q + h * ws.u;
-    wm.q = ws.q - h * ws.u;
-    ComputeKinematics(model, ws);
-    ComputeKinematics(model, wp);
-    ComputeKinematics(model, wm);
-    for (int b = 0; b < kNumBodies; ++b) {
-      const BodyKinematics &k = ws.body[b], &p = wp.body[b], &m = wm.body[b];
-      const Eigen::Vector3d alpha = (p.w_WB_W - m.w_WB_W) / (2 * h);
-      const Eigen::Vector3d a_o = (p.v_WBo_W - m.v_WBo_W) / (2 * h);
-      const Eigen::Vector3d a_cm = (p.v_WBcm_W - m.v_WBcm_W) / (2 * h);
-      const double scale = 1.0 + alpha.norm() + a_cm.norm() + a_o.norm();
-      const double e = std::max({(k.alpha_bias_W - alpha).norm(), (k.a_bias_Bo_W - a_o).norm(),
-                                 (k.a_bias_Bcm_W - a_cm).norm()}) /
-                       scale;
-      EXPECT_LT(e, 1e-6) << BodyName(b) << " trial " << trial;
-      worst = std::max(worst, e);
-    }
+    RecordProperty(model.active[kBearingRotation] ? "worst_bias_error_rel turning parts active"
+                                                  : "worst_bias_error_rel held",
+                   Json(worst));
+    std::printf("Bias accelerations vs central differences of velocities: %.2e\n", worst);
   }
-  RecordProperty("worst_bias_error_rel", Json(worst));
-  std::printf("Bias accelerations vs central differences of velocities: %.2e\n", worst);
 }
 
 }  // namespace

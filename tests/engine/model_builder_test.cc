@@ -292,11 +292,16 @@ TEST(ModelBuilder, UnreachableBalanceNamesTheKey) {
 }
 
 // A generalised force against central differences of a work function (J) about q: qfrc_j =
-// sign d work / dq_j within rel max(1, |expected|), with the step h in rad or m.
-void ExpectIsTheGradientOf(const VectorQ& qfrc, double sign,
+// sign d work / dq_j within rel max(1, |expected|), with the step h in rad or m, on the
+// model's active coordinates (a held one has no generalised force).
+void ExpectIsTheGradientOf(const Model& m, const VectorQ& qfrc, double sign,
                            const std::function<double(const VectorQ&)>& work, const VectorQ& q,
                            double h, double rel) {
   for (int j = 0; j < kNq; ++j) {
+    if (!m.active[j]) {
+      EXPECT_EQ(qfrc[j], 0.0) << CoordinateName(j) << " is held";
+      continue;
+    }
     VectorQ plus = q, minus = q;
     plus[j] += h;
     minus[j] -= h;
@@ -332,7 +337,7 @@ TEST(Muscles, GeneralisedForcesAreMinusTheGradientOfThePathLengths) {
     return sum;  // J, for lengths in m
   };
   // The fibres pull: their generalised force is minus the gradient of the work of shortening.
-  ExpectIsTheGradientOf(ws.qfrc[kMuscleForce], -1.0, work, ws.q, 1e-6, 1e-5);
+  ExpectIsTheGradientOf(m, ws.qfrc[kMuscleForce], -1.0, work, ws.q, 1e-6, 1e-5);
 }
 
 // Virtual work for the contact, in the whole model: with every cloud point's force frozen at
@@ -400,7 +405,7 @@ TEST(Contacts, GeneralisedForcesAreTheVirtualWorkOfThePointForces) {
     return sum;  // J
   };
   // h = 1e-7 rad or m: the contact's depths are ~0.1 mm.
-  ExpectIsTheGradientOf(ws.qfrc[kContactForce], 1.0, work, ws.q, 1e-7, 1e-6);
+  ExpectIsTheGradientOf(m, ws.qfrc[kContactForce], 1.0, work, ws.q, 1e-7, 1e-6);
 }
 
 TEST(Settle, SettlesABendThatStartsAt90Degrees) {
