@@ -78,7 +78,7 @@ void ComputeDynamics(const Model& model, Workspace& ws) {
 void ComputeReactions(const Model& model, Workspace& ws) {
   // Newton-Euler on single bodies with the accelerations now known.
   auto accel_cm = [&](int b) -> Eigen::Vector3d {
-    return ws.body[b].J_cm * ws.qacc + ws.body[b].a_bias_Bcm_W;
+    return ApplyJacobian(ws.body[b].J_cm, ws.qacc) + ws.body[b].a_bias_Bcm_W;
   };
   // Every force element's load on body b, but those of the tray's own: the bearing's stop and
   // friction on the insert are part of what the tray exerts on it.
@@ -106,7 +106,7 @@ void ComputeReactions(const Model& model, Workspace& ws) {
     const double m = f * model.bodies[b].mass_kg;
     const Eigen::Matrix3d I = f * k.inertia_Bcm_W;
     const Eigen::Vector3d a = accel_cm(b);
-    const Eigen::Vector3d alpha = k.J_w * ws.qacc + k.alpha_bias_W;
+    const Eigen::Vector3d alpha = ApplyJacobian(k.J_w, ws.qacc) + k.alpha_bias_W;
     const Eigen::Vector3d r_cm = k.p_WoBcm_W - k.p_WoBo_W;
     force = m * a - m * model.gravity_W - applied_force(b);
     const Eigen::Vector3d inertial = I * alpha + k.w_WB_W.cross(I * k.w_WB_W) + r_cm.cross(m * a);

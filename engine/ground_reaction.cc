@@ -83,8 +83,8 @@ KneeLoad KneeLoadFromGround(const Model& model, const Workspace& ws,
     const double m = model.bodies[b].mass_kg;
     Eigen::Vector3d a = k.a_bias_Bcm_W, alpha = k.alpha_bias_W;
     if (model.driver == ActivityDriver::kFlexion) {  // time-driven: J = 0 below the knee
-      a += k.J_cm * ws.qacc;
-      alpha += k.J_w * ws.qacc;
+      a += ApplyJacobian(k.J_cm, ws.qacc);
+      alpha += ApplyJacobian(k.J_w, ws.qacc);
     }
     const Eigen::Vector3d dp = m * (a - model.gravity_W);
     force += dp;

@@ -21,45 +21,41 @@ bool IsRotation(int i) {
          i == kPfTilt || i == kPfSpin || i == kBearingRotation || i == kPinRotation;
 }
 
-// The unknowns and residuals of the active coordinates only (Model::active; the held ones
-// stay at their values and cost nothing), in fixed storage.
-using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNq, 1>;
-using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNq, kNq>;
+// The unknowns: N coordinates in fixed-size vectors. A knee whose active coordinates are the
+// first twelve (no turning parts) solves for exactly those (N = 12), with the arithmetic of a
+// 12-coordinate model; any other active set solves over all 14, a held coordinate's residual
+// 0 and its Jacobian column a unit one, so that its step is 0.
+template <int N>
 struct Unknowns {
-  int n = 0;
-  std::array<int, kNq> index{};  // the coordinate of each unknown; index[0] = kKneeFlexion
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+  std::array<bool, N> held{};
   explicit Unknowns(const Model& model) {
-    for (int i = 0; i < kNq; ++i) {
-      if (model.active[i]) index[n++] = i;
-    }
+    for (int k = 0; k < N; ++k) held[k] = !model.active[k];
   }
-  Vector Gather(const VectorQ& q) const {
-    Vector z(n);
-    for (int k = 0; k < n; ++k) z[k] = q[index[k]];
-    return z;
-  }
-  // The coordinates of z, the held ones from `base`.
-  VectorQ Scatter(const Vector& z, VectorQ base) const {
-    for (int k = 0; k < n; ++k) base[index[k]] = z[k];
+  static Vector Gather(const VectorQ& q) { return q.template head<N>(); }
+  // The coordinates of z, the others from `base`.
+  static VectorQ Scatter(const Vector& z, VectorQ base) {
+    base.template head<N>() = z;
     return base;
   }
 };
 
-// Unknowns z: z[0] = quadriceps force (N), z[k] = q[index[k]] for k >= 1 (flexion is held).
+// Unknowns z: z[0] = quadriceps force (N), z[i] = q[i] for i >= 1 (flexion is held).
 // Residuals: the generalised forces, scaled by their tolerances.
-Vector Residual(const Model& model, Workspace& ws, const Unknowns& a, const Vector& z,
-                double flexion) {
-  for (int k = 0; k < a.n; ++k) ws.q[a.index[k]] = z[k];
+template <int N>
+typename Unknowns<N>::Vector Residual(const Model& model, Workspace& ws, const Unknowns<N>& a,
+                                      const typename Unknowns<N>::Vector& z, double flexion) {
+  ws.q.template head<N>() = z;
   ws.q[kKneeFlexion] = flexion;
   ws.u.setZero();
   ws.quadriceps_force_N = z[0];
   Forward(model, ws);
-  Vector r(a.n);
-  for (int k = 0; k < a.n; ++k) {
-    const int i = a.index[k];
-    r[k] = (ws.qfrc_applied[i] - ws.qfrc_bias[i]) / (IsRotation(i)
-                                                         ? model.solver.settle_moment_tolerance_N_m
-                                                         : model.solver.settle_force_tolerance_N);
+  typename Unknowns<N>::Vector r = (ws.qfrc_applied - ws.qfrc_bias).template head<N>();
+  for (int i = 0; i < N; ++i) {
+    r[i] = a.held[i] ? 0.0
+                     : r[i] / (IsRotation(i) ? model.solver.settle_moment_tolerance_N_m
+                                             : model.solver.settle_force_tolerance_N);
   }
   return r;
 }
@@ -78,23 +74,30 @@ double StepLimit(int i) {
 // button does not resist and the unloaded patellar ligament hardly does, and carry it across
 // the trochlea's hull, where its points no longer push back; the search then ends in a false
 // equilibrium with the button millimetres inside the groove.
-Vector Bounded(const Unknowns& a, const Vector& step) {
+template <typename Vector>
+Vector Bounded(const Vector& step) {
   double scale = 1.0;
-  for (int k = 0; k < a.n; ++k) {
-    const double limit = StepLimit(a.index[k]);
-    if (std::abs(step[k]) * scale > limit) scale = limit / std::abs(step[k]);
+  for (int i = 0; i < step.size(); ++i) {
+    if (std::abs(step[i]) * scale > StepLimit(i)) scale = StepLimit(i) / std::abs(step[i]);
   }
   return scale * step;
 }
 
-bool Converged(const Vector& r) { return r.allFinite() && r.cwiseAbs().maxCoeff() < 1.0; }
+template <typename Vector>
+bool Converged(const Vector& r) {
+  return r.allFinite() && r.cwiseAbs().maxCoeff() < 1.0;
+}
 
 // Damped Newton at a held flexion (rad) from z (z[0] = F_Q), for at most max_iterations
 // iterations; z and r (its scaled residual) end at the best state found. With
 // hold_quadriceps, F_Q stays at z[0] and the flexion residual is left out (the eleven
 // positions are solved for that F_Q). Returns the iterations taken.
-int Solve(const Model& model, Workspace& ws, const Unknowns& a, double flexion,
-          bool hold_quadriceps, int max_iterations, Vector& z, Vector& r) {
+template <int N>
+int Solve(const Model& model, Workspace& ws, const Unknowns<N>& a, double flexion,
+          bool hold_quadriceps, int max_iterations, typename Unknowns<N>::Vector& z,
+          typename Unknowns<N>::Vector& r) {
+  using Vector = typename Unknowns<N>::Vector;
+  using Matrix = typename Unknowns<N>::Matrix;
   auto effective = [&](Vector v) {
     if (hold_quadriceps) v[0] = 0.0;
     return v;
@@ -102,10 +105,14 @@ int Solve(const Model& model, Workspace& ws, const Unknowns& a, double flexion,
   r = Residual(model, ws, a, z, flexion);
   int iterations = 0;
   for (; iterations < max_iterations && !Converged(effective(r)); ++iterations) {
-    Matrix J(a.n, a.n);
-    for (int j = 0; j < a.n; ++j) {
+    Matrix J;
+    for (int j = 0; j < N; ++j) {
+      if (a.held[j]) {
+        J.col(j) = Vector::Unit(j);
+        continue;
+      }
       Vector zp = z;
-      const double h = j == 0 ? 1e-3 : (IsRotation(a.index[j]) ? 1e-7 : 1e-8);
+      const double h = j == 0 ? 1e-3 : (IsRotation(j) ? 1e-7 : 1e-8);
       zp[j] += h;
       J.col(j) = (Residual(model, ws, a, zp, flexion) - r) / h;
     }
@@ -124,9 +131,9 @@ int Solve(const Model& model, Workspace& ws, const Unknowns& a, double flexion,
     double lambda = 0.0;
     for (int k = 0; k < 24 && !improved; ++k) {
       const Vector step = Bounded(
-          a, lambda == 0.0
-                 ? Vector(J.fullPivLu().solve(-re))
-                 : Vector((JtJ + lambda * Matrix(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
+          lambda == 0.0
+              ? Vector(J.fullPivLu().solve(-re))
+              : Vector((JtJ + lambda * Matrix(JtJ.diagonal().asDiagonal())).ldlt().solve(-Jtr)));
       // A short backtracking line search along each candidate direction.
       double alpha = 1.0;
       for (int b = 0; b < 4 && !improved; ++b, alpha *= 0.5) {
@@ -148,8 +155,9 @@ int Solve(const Model& model, Workspace& ws, const Unknowns& a, double flexion,
 // a secant step of F_Q on the flexion residual, until both vanish. Slower than the joint
 // solve, but each position solve is a well-posed equilibrium of loaded components, while the
 // joint solve can stall far from equilibrium when it starts with an unloaded quadriceps.
-int SolveInTurn(const Model& model, Workspace& ws, const Unknowns& a, double flexion, Vector& z,
-                Vector& r) {
+template <int N>
+int SolveInTurn(const Model& model, Workspace& ws, const Unknowns<N>& a, double flexion,
+                typename Unknowns<N>::Vector& z, typename Unknowns<N>::Vector& r) {
   int iterations = Solve(model, ws, a, flexion, true, 50, z, r);
   // First F_Q step from an assumed 30 mm effective extensor arm (docs/deep_knee_bend.md §6).
   double f_prev = z[0], r_prev = r[0];
@@ -170,18 +178,18 @@ int SolveInTurn(const Model& model, Workspace& ws, const Unknowns& a, double fle
 // knee flexion, about -0.7 of it in a bend, docs/frames.md), and neither spins nor tilts by more
 // than 30 deg. The searches can end in equilibria outside these bounds (a patella turned
 // upside down, or spun off the groove) which balance every residual but are no knee's.
-bool PatellaPlausible(const VectorQ& z, double flexion) {  // z: the coordinates
+bool PatellaPlausible(const VectorQ& q, double flexion) {
   constexpr double deg = std::numbers::pi / 180.0;
-  const double pf = z[kPfFlexion];
+  const double pf = q[kPfFlexion];
   return pf <= 10.0 * deg && pf >= -(std::abs(flexion) + 20.0 * deg) &&
-         std::abs(z[kPfSpin]) <= 30.0 * deg && std::abs(z[kPfTilt]) <= 30.0 * deg;
+         std::abs(q[kPfSpin]) <= 30.0 * deg && std::abs(q[kPfTilt]) <= 30.0 * deg;
 }
 
-}  // namespace
-
-SettleResult Settle(const Model& model, Workspace& ws) {
-  SettleResult result;
-  const Unknowns a(model);
+// Settle over N unknowns (Unknowns); fills every field of result but the message.
+template <int N>
+void SettleOver(const Model& model, Workspace& ws, SettleResult& result) {
+  using Vector = typename Unknowns<N>::Vector;
+  const Unknowns<N> a(model);
   const VectorQ held = ws.q;  // the held coordinates keep their values
   const double flexion = ws.q[kKneeFlexion];
   // Starts: at a flexed start, the placement with the patella carried along the groove
@@ -226,14 +234,27 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   // The largest residuals; a non-finite one (a degenerate state) is reported as NaN, not lost
   // to std::max.
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (int k = 0; k < a.n; ++k) {
-    const int i = a.index[k];
+  for (int i = 0; i < N; ++i) {
     double& largest = IsRotation(i) ? result.max_moment_residual_N_m : result.max_force_residual_N;
     const double tolerance = IsRotation(i) ? model.solver.settle_moment_tolerance_N_m
                                            : model.solver.settle_force_tolerance_N;
-    const double v = std::abs(r[k]) * tolerance;
+    const double v = std::abs(r[i]) * tolerance;
     largest = std::isfinite(v) && std::isfinite(largest) ? std::max(largest, v) : nan;
   }
+}
+
+}  // namespace
+
+SettleResult Settle(const Model& model, Workspace& ws) {
+  SettleResult result;
+  bool knee_only = true;  // the first twelve coordinates active, the turning parts held
+  for (int i = 0; i < kNq; ++i) knee_only = knee_only && model.active[i] == (i < kPfTz + 1);
+  if (knee_only) {
+    SettleOver<kPfTz + 1>(model, ws, result);
+  } else {
+    SettleOver<kNq>(model, ws, result);
+  }
+  const bool plausible = result.patella_plausible;
   std::ostringstream msg;
   msg << (result.converged ? "settled" : "not settled") << " after " << result.iterations
       << " Newton iterations";

@@ -1,8 +1,9 @@
 // (initial pose) => static equilibrium at the initial flexion (MODEL.md §8)
 //
 // With knee flexion held at its initial value and all speeds zero, finds the quadriceps force
-// and the other eleven coordinates (femur position and orientation on the insert, patella on
-// the femur) at which every generalised force vanishes: |Q| < 5 N on translations and
+// and the other active coordinates (femur position and orientation on the tibia, patella on
+// the femur; the bearing's and the pin's rotations when they move, Model::active) at which
+// every generalised force vanishes: |Q| < 5 N on translations and
 // < 0.5 N m on rotations (the tolerances are settings). The reference method of the spec
 // steps each coordinate against its residual's sign; genu solves all residuals at once with a
 // damped Newton iteration on a finite-difference Jacobian, which converges in a few

@@ -83,10 +83,8 @@ SimulationResult Simulate(const Model& model, const std::function<void(double)>&
     const double force_before = ws.quadriceps_force_N;
     UpdateController(model, ws);
     if (integrator.have_derivative) {
-      AddToCarriedAcceleration(
-          model,
-          ws.mass_factor.solve(ws.qfrc_quadriceps_unit) * (ws.quadriceps_force_N - force_before),
-          integrator);
+      AddToCarriedAcceleration(model, ws.mass_factor.solve(ws.qfrc_quadriceps_unit),
+                               ws.quadriceps_force_N - force_before, integrator);
     }
     if (ws.time_s >= next_output - 1e-12) {
       Forward(model, ws);

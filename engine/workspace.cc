@@ -31,6 +31,11 @@ void ActiveMassFactor::compute(const std::array<bool, kNq>& active, const Matrix
   for (int i = 0; i < kNq; ++i) {
     if (active[i]) index_[n_++] = i;
   }
+  knee_only_ = n_ == kKnee && index_[kKnee - 1] == kKnee - 1;
+  if (knee_only_) {
+    knee_llt_.compute(M.topLeftCorner<kKnee, kKnee>());
+    return;
+  }
   Block block(n_, n_);
   for (int j = 0; j < n_; ++j) {
     for (int i = 0; i < n_; ++i) block(i, j) = M(index_[i], index_[j]);
@@ -39,10 +44,14 @@ void ActiveMassFactor::compute(const std::array<bool, kNq>& active, const Matrix
 }
 
 VectorQ ActiveMassFactor::solve(const VectorQ& f) const {
+  VectorQ out = VectorQ::Zero();
+  if (knee_only_) {
+    out.head<kKnee>() = knee_llt_.solve(f.head<kKnee>());
+    return out;
+  }
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNq, 1> f_active(n_);
   for (int i = 0; i < n_; ++i) f_active[i] = f[index_[i]];
   f_active = llt_.solve(f_active).eval();
-  VectorQ out = VectorQ::Zero();
   for (int i = 0; i < n_; ++i) out[index_[i]] = f_active[i];
   return out;
 }

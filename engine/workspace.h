@@ -31,6 +31,14 @@ struct BodyKinematics {
   Eigen::Matrix3d inertia_Bcm_W;                            // kg m^2
 };
 
+// J v (a body's velocity or acceleration from generalised speeds or accelerations), the knee's
+// twelve columns summed first and the turning parts' two after them: with those held (v = 0
+// there) the sum is, bit for bit, a 12-coordinate model's.
+inline Eigen::Vector3d ApplyJacobian(const Jacobian& J, const VectorQ& v) {
+  constexpr int kKnee = kPfTz + 1;
+  return J.leftCols<kKnee>() * v.head<kKnee>() + J.rightCols<kNq - kKnee>() * v.tail<kNq - kKnee>();
+}
+
 // A force system on each body: resultant force and moment about the body origin, in ground axes.
 struct BodyWrenches {
   std::array<Eigen::Vector3d, kNumBodies> force_N;     // N
@@ -46,16 +54,21 @@ VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const
 
 // The mass matrix's block of the active coordinates (Model::active), factorised (Cholesky):
 // solve gives M_aa^-1 f_a on the active coordinates and 0 on the held ones, which the
-// dynamics spends no work on. The block lives in fixed storage: nothing is allocated.
+// dynamics spends no work on. A knee whose active coordinates are the first twelve (no turning
+// parts) factorises them as a fixed-size 12 x 12 block, with the arithmetic of a 12-coordinate
+// model; any other active set in storage of the largest size. Nothing is allocated.
 class ActiveMassFactor {
  public:
   void compute(const std::array<bool, kNq>& active, const MatrixQ& M);
   VectorQ solve(const VectorQ& f) const;
 
  private:
+  static constexpr int kKnee = kPfTz + 1;
   using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNq, kNq>;
+  bool knee_only_ = false;
   int n_ = 0;
   std::array<int, kNq> index_{};  // the active coordinates, in order
+  Eigen::LLT<Eigen::Matrix<double, kKnee, kKnee>> knee_llt_;
   Eigen::LLT<Block> llt_;
 };
 

@@ -2,6 +2,7 @@ genu_test(engine_tests
   SOURCES
     balance_test.cc
     bearing_test.cc
+    build_bearing_test.cc
     config_test.cc
     contact_test.cc
     controller_test.cc
