@@ -31,6 +31,14 @@ struct BodyKinematics {
   Eigen::Matrix3d inertia_Bcm_W;                            // kg m^2
 };
 
+// J v (a body's velocity or acceleration from generalised speeds or accelerations), the knee's
+// twelve columns summed first and the turning parts' two after them: with those held (v = 0
+// there) the sum is, bit for bit, a 12-coordinate model's.
+inline Eigen::Vector3d ApplyJacobian(const Jacobian& J, const VectorQ& v) {
+  constexpr int kKnee = kPfTz + 1;
+  return J.leftCols<kKnee>() * v.head<kKnee>() + J.rightCols<kNq - kKnee>() * v.tail<kNq - kKnee>();
+}
+
 // A force system on each body: resultant force and moment about the body origin, in ground axes.
 struct BodyWrenches {
   std::array<Eigen::Vector3d, kNumBodies> force_N;     // N
@@ -43,6 +51,26 @@ struct BodyWrenches {
 
 // The generalised force of a force system: the sum over bodies of J_o^T F + J_w^T M.
 VectorQ ProjectWrenches(const std::array<BodyKinematics, kNumBodies>& kin, const BodyWrenches& w);
+
+// The mass matrix's block of the active coordinates (Model::active), factorised (Cholesky):
+// solve gives M_aa^-1 f_a on the active coordinates and 0 on the held ones, which the
+// dynamics spends no work on. A knee whose active coordinates are the first twelve (no turning
+// parts) factorises them as a fixed-size 12 x 12 block, with the arithmetic of a 12-coordinate
+// model; any other active set in storage of the largest size. Nothing is allocated.
+class ActiveMassFactor {
+ public:
+  void compute(const std::array<bool, kNq>& active, const MatrixQ& M);
+  VectorQ solve(const VectorQ& f) const;
+
+ private:
+  static constexpr int kKnee = kPfTz + 1;
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNq, kNq>;
+  bool knee_only_ = false;
+  int n_ = 0;
+  std::array<int, kNq> index_{};  // the active coordinates, in order
+  Eigen::LLT<Eigen::Matrix<double, kKnee, kKnee>> knee_llt_;
+  Eigen::LLT<Block> llt_;
+};
 
 struct Workspace {
   explicit Workspace(const Model& model);
@@ -74,6 +102,15 @@ struct Workspace {
   std::vector<ContactResult> contact;
   std::vector<ContactScratch> contact_scratch;
 
+  // Mobile bearing and hinge pin (engine/bearing.h): torques about the tray's SI axis on the
+  // insert and on the pin from the tray, N m, and the insert's load on the tray that the
+  // friction acts under, N (0 while the coordinate is held).
+  double bearing_stop_torque_N_m = 0.0, bearing_friction_torque_N_m = 0.0;
+  double bearing_normal_force_N = 0.0;
+  double pin_stop_torque_N_m = 0.0;
+  // ML spring (engine/ml_spring.cc): its force on the femur along the insert's ML axis, N.
+  double ml_spring_force_N = 0.0;
+
   // Posture moments (Model::posture), N m (0 when off).
   Eigen::Vector3d hip_moment_N_m = Eigen::Vector3d::Zero();    // on the pelvis from the femur
   Eigen::Vector3d ankle_moment_N_m = Eigen::Vector3d::Zero();  // on the tibia from the foot
@@ -90,8 +127,8 @@ struct Workspace {
   std::array<VectorQ, kNumForceSources> qfrc;
   VectorQ qfrc_gravity, qfrc_bias, qfrc_applied;
   VectorQ qfrc_quadriceps_unit;  // generalised force per newton of F_Q (qacc is linear in F_Q)
-  MatrixQ mass_matrix;
-  Eigen::LLT<MatrixQ> mass_factor;
+  MatrixQ mass_matrix;           // held coordinates: identity rows and columns
+  ActiveMassFactor mass_factor;
   VectorQ qacc;
 
   // Reactions (Newton-Euler after qacc), N and N m, in ground.

@@ -586,11 +586,10 @@ ImplantGeometry BuildParametricImplant(const ParametricImplantParams& params) {
     const Eigen::Vector3d pin_I =
         ReferencePosesOf(g).p_IoFo_I +
         Eigen::Vector3d(params.hinge.pin_ap_mm, params.hinge.pin_si_mm, 0.0) * kMetresPerMm;
-    if (params.hinge.housing != "ring") {
-      Refuse("implant.hinge.housing = \"" + params.hinge.housing +
-             "\": the slot needs the hinge pin body, which this build does not have");
-    }
-    for (Articulation& a : BuildHinge(params.hinge, pin_I, kInsert)) {
+    // The ring turns with the insert; the slot with the hinge pin body, whose frame at zero
+    // rotation is the tray's, the insert's at zero bearing rotation (docs/frames.md).
+    const int housing_body = params.hinge.housing == "ring" ? kInsert : kPin;
+    for (Articulation& a : BuildHinge(params.hinge, pin_I, housing_body)) {
       g.articulations.push_back(std::move(a));
     }
   }

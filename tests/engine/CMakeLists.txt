@@ -1,6 +1,8 @@
 genu_test(engine_tests
   SOURCES
     balance_test.cc
+    bearing_test.cc
+    build_bearing_test.cc
     config_test.cc
     contact_test.cc
     controller_test.cc
