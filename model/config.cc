@@ -287,6 +287,17 @@ void Config::SwitchTemplate(const std::string& section, const std::string& type,
   MergeToml(t->text, std::string(t->name), /*allow_new_keys=*/true);
 }
 
+void Config::AddMissingSharedKeys() {
+  for (const TemplatedSection& s : kTemplatedSections) {
+    if (s.shared.empty()) continue;
+    Config shared;
+    shared.MergeToml(EmbeddedFileText(s.shared), std::string(s.shared), /*allow_new_keys=*/true);
+    for (const auto& [path, entry] : shared.entries_) {
+      if (entries_.find(path) == entries_.end()) entries_.emplace(path, entry);
+    }
+  }
+}
+
 void Config::MergeShared(std::string_view section) {
   for (const TemplatedSection& s : kTemplatedSections) {
     if (s.section != section || s.shared.empty()) continue;

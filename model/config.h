@@ -88,6 +88,11 @@ class Config {
   // The whole configuration as TOML (one dotted key per line, grouped by table).
   std::string ToToml() const;
 
+  // For a configuration stored in a result file written before the shared keys of a templated
+  // section existed (data/implant_bearing.toml): those keys at their defaults, which is what
+  // such a run had. Keys the configuration has are left as they are.
+  void AddMissingSharedKeys();
+
   // Unit suffixes follow SI case (N, N_m, Hz, MPa, V; docs/design_rationale.md). A key written
   // with its old lower-case suffix (stiffness_n_per_mm) is read as its new name for now, and a
   // notice says so; RenamedKey gives the new path of such a key ("" for any other path).
@@ -118,6 +123,7 @@ class Config {
                       const std::string& source);
   // The keys every template of a templated section shares (model/config.cc), at their defaults.
   void MergeShared(std::string_view section);
+
   void MergeParsed(const ParsedToml& parsed, const std::string& source, bool allow_new_keys);
   // MergeFile with the chain of files including this one (their canonical paths), outermost
   // first, for the cycle check.

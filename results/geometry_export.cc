@@ -129,6 +129,7 @@ size_t NearestSample(const std::vector<double>& t, double time_s) {
 Model ModelOfRun(const RunRecord& run) {
   Config config;
   config.MergeToml(run.config_toml, "the result file's configuration", true);
+  config.AddMissingSharedKeys();  // a file from before the turning parts' keys
   return BuildModel(config);
 }
 

@@ -47,6 +47,7 @@ SweepViewSummary WriteSweepView(const std::string& path, const std::string& labe
   try {
     Config config;
     config.MergeToml(h.base_config_toml, path + ": base_config_toml", true);
+    config.AddMissingSharedKeys();  // a file from before the turning parts' keys
     body_weight_N = BuildModel(config).body_weight_N;
   } catch (const std::exception&) {
     // A base configuration this build cannot build: the page offers forces in N only.

@@ -112,6 +112,8 @@ TEST(Bearing, AConstantTorqueComesToRestAtTheStopPlusTorqueOverStiffness) {
   fibre.insertion = {kInsert, {0.0, 0.0, r}};
   fibre.share = 1.0;
   m.muscles = {fibre};
+  // A stop that pushes the wrong way would fling the insert off: fail here, not in a long run.
+  ASSERT_LT(StopTorque(m.bearing.stop, theta_s + 0.01, 0.0), 0.0) << "the stop pushes back";
   Workspace ws(m);
   Forward(m, ws);
   EXPECT_NEAR(ws.qfrc[kMuscleForce][kBearingRotation], F * r, 1e-9);
@@ -302,6 +304,7 @@ TEST(HingePin, ThePinTurnsFreelyAndStopsAtItsStop) {
   m.solver.relative_tolerance = 1e-10;
   m.solver.absolute_tolerance = 1e-12;
   m.solver.absolute_tolerance_speed = 1e-10;
+  ASSERT_LT(StopTorque(m.pin.stop, 0.21, 0.0), 0.0) << "the stop pushes back";
   Workspace ws(m);
   ws.u[kPinRotation] = 1.0;
   Forward(m, ws);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <sstream>
+#include <string>
 
 #include "engine/forward.h"
 #include "engine/simulate.h"
@@ -110,6 +112,32 @@ TEST(BuildBearing, EveryImplantTemplateHasTheTurningPartsKeys) {
   EXPECT_TRUE(c.Has("implant.ml_spring.points_femur_mm"));
   c.Set("implant.bearing.mobile=true");
   EXPECT_TRUE(c.Bool("implant.bearing.mobile"));
+}
+
+TEST(BuildBearing, AConfigurationStoredBeforeTheTurningPartsBuildsWithTheirDefaults) {
+  // A result file's configuration from before data/implant_bearing.toml: without its tables.
+  std::istringstream lines(Config::Defaults().ToToml());
+  std::string line, old_text;
+  bool dropped = false;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line.front() == '[') {
+      dropped = line.rfind("[implant.bearing", 0) == 0 || line.rfind("[implant.pin", 0) == 0 ||
+                line.rfind("[implant.ml_spring", 0) == 0;
+    }
+    if (!dropped) old_text += line + "\n";
+  }
+  Config stored;
+  stored.MergeToml(old_text, "stored", true);
+  EXPECT_FALSE(stored.Has("implant.bearing.mobile"));
+  EXPECT_NE(ErrorOf([&] { BuildModel(stored); }).find("implant.bearing"), std::string::npos);
+  stored.AddMissingSharedKeys();
+  const Model m = BuildModel(stored);
+  EXPECT_FALSE(m.active[kBearingRotation]);
+  // Keys it has stay as they are.
+  Config mobile = Config::Defaults();
+  mobile.Set("implant.bearing.mobile=true");
+  mobile.AddMissingSharedKeys();
+  EXPECT_TRUE(mobile.Bool("implant.bearing.mobile"));
 }
 
 TEST(BuildBearing, AMobileBearingBendRunsWithItsInsertTurning) {

@@ -25,6 +25,7 @@
 
 #include <unistd.h>
 
+#include "engine/bearing.h"
 #include "engine/forward.h"
 #include "engine/integrator.h"
 #include "engine/kinematics.h"
@@ -644,6 +645,9 @@ TEST(Dynamics, ConservativeSystemWithTheBearingAndPinTurningConservesEnergy) {
   model.solver.absolute_tolerance_speed = 1e-10;
   model.solver.max_step_s = 1e-3;
 
+  // Stops that push the wrong way would fling the parts off: fail here, not in a long run.
+  ASSERT_LT(StopTorque(model.bearing.stop, 0.06, 0.0), 0.0) << "the bearing's stop pushes back";
+  ASSERT_LT(StopTorque(model.pin.stop, 0.05, 0.0), 0.0) << "the pin's stop pushes back";
   Workspace ws(model);
   ws.u.head<kKnee>() << 0.5, -0.2, 0.1, 0.02, -0.01, 0.015, -0.3, 0.2, 0.1, 0.01, -0.02, 0.005;
   ws.u[kBearingRotation] = 3.0;
