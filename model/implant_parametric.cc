@@ -118,6 +118,9 @@ constexpr HingeKey kHingeKeys[] = {
     {"clearance_mm", &HingeParams::clearance_mm},
     {"housing_height_mm", &HingeParams::housing_height_mm},
     {"housing_thickness_mm", &HingeParams::housing_thickness_mm},
+    {"post_width_mm", &HingeParams::post_width_mm},
+    {"post_depth_mm", &HingeParams::post_depth_mm},
+    {"box_clearance_mm", &HingeParams::box_clearance_mm},
 };
 
 // A cylinder about the ML axis through (cx, cy), ML width w, as a cloud on a (circumference x
@@ -486,19 +489,49 @@ std::vector<Articulation> BuildHinge(const HingeParams& p, const Eigen::Vector3d
         {"anterior", Y, -X}, {"posterior", Y, X}, {"superior", X, -Y}, {"inferior", X, Y}};
     for (const Patch& q : patches) add(q.name, q.u, q.h, c, quarter, fit);
   } else {
-    // Two flat walls `clearance` beyond the axle, anterior and posterior, tall in SI.
+    // Two flat walls `clearance` beyond the axle, anterior and posterior, tall in SI, as wide
+    // as the pin body.
     const double half = 0.5 * p.housing_height_mm * kMetresPerMm;
-    PolynomialSurface wall;
-    wall.chart = PolynomialSurface::Chart::kCartesian;
-    wall.degree = 0;
-    wall.coefficients = {0.0};
-    wall.hull.u = {-half, half, half, -half};
-    wall.hull.v = {-0.5 * w, -0.5 * w, 0.5 * w, 0.5 * w};
-    wall.hull.UpdateEdges();
-    wall.UpdateBounds();
+    const double half_width = 0.5 * p.post_width_mm * kMetresPerMm;
+    const double half_depth = 0.5 * p.post_depth_mm * kMetresPerMm;
+    auto flat = [](double u, double v) {
+      PolynomialSurface s;
+      s.chart = PolynomialSurface::Chart::kCartesian;
+      s.degree = 0;
+      s.coefficients = {0.0};
+      s.hull.u = {-u, u, u, -u};
+      s.hull.v = {-v, -v, v, v};
+      s.hull.UpdateEdges();
+      s.UpdateBounds();
+      return s;
+    };
     const double gap = r + clearance;
-    add("anterior", Y, -X, c + gap * X, wall, {});
-    add("posterior", Y, X, c - gap * X, wall, {});
+    add("anterior", Y, -X, c + gap * X, flat(half, half_width), {});
+    add("posterior", Y, X, c - gap * X, flat(half, half_width), {});
+    // The pin body's sides against the femoral box's walls: discs about the axle, in F, large
+    // enough to cover the sides whatever the flexion.
+    const Eigen::Vector3d Z = Eigen::Vector3d::UnitZ();
+    const double box = half_width + p.box_clearance_mm * kMetresPerMm;
+    const double disc = std::hypot(half, half_depth) + 1.0 * kMetresPerMm;
+    const double spacing = p.pin_point_spacing_mm * kMetresPerMm;
+    const int rings = std::max(1, static_cast<int>(std::ceil(disc / spacing)));
+    for (const double side : {1.0, -1.0}) {
+      PointCloud wall;
+      for (int i = 0; i < rings; ++i) {
+        const double r0 = disc * i / rings, r1 = disc * (i + 1) / rings, rm = 0.5 * (r0 + r1);
+        const int n = std::max(6, static_cast<int>(std::ceil(2.0 * M_PI * rm / spacing)));
+        const double cell = M_PI * (r1 * r1 - r0 * r0) / n;
+        for (int k = 0; k < n; ++k) {
+          const double a = 2.0 * M_PI * (k + 0.5 * (i % 2)) / n;
+          wall.Add(p.pin_ap_mm * kMetresPerMm + rm * std::cos(a),
+                   p.pin_si_mm * kMetresPerMm + rm * std::sin(a), side * box, cell);
+        }
+      }
+      wall.SortIntoBlocks();
+      add(side > 0 ? "lateral" : "medial", Y, side * Z, c + side * half_width * Z,
+          flat(half, half_depth), {});
+      out.back().cloud = std::move(wall);
+    }
   }
   return out;
 }

@@ -150,8 +150,12 @@ struct CamPostParams {
 //          the quarter P(u, v) = -sqrt(R^2 - u^2) with h towards the centre, fitted over
 //          |u| <= R sin 50 deg (the patches overlap by 5 deg each side);
 //   "slot" (fixed-bearing hinge): two flat walls `clearance` anterior and posterior of the
-//          axle, housing_height tall in SI, on the hinge pin body (engine: the body that turns
-//          about the tray's SI axis): the axle is held AP and slides freely in SI.
+//          axle, housing_height tall in SI and post_width wide, on the hinge pin body (engine:
+//          the body that turns about the tray's SI axis): the axle is held AP and slides freely
+//          in SI. The pin body's sides (post_width apart, housing_height x post_depth) run
+//          between the femoral box's walls, flat discs of the component box_clearance beyond
+//          them about the axle: they hold the femur in varus-valgus and ML while it slides in
+//          SI (channels hinge_lateral_*, hinge_medial_*).
 // The housing's foundation layer is housing_thickness. Channels hinge_<patch>_force_N, ...
 struct HingeParams {
   std::string housing = "ring";
@@ -160,6 +164,8 @@ struct HingeParams {
   double clearance_mm = 0.25;
   double housing_height_mm = 24.0;  // the slot's SI extent
   double housing_thickness_mm = 5.0;
+  double post_width_mm = 16.0, post_depth_mm = 20.0;  // the pin body's sides (slot)
+  double box_clearance_mm = 0.25;                     // ML, each side (slot)
   int fit_degree = 6;
 };
 

@@ -153,6 +153,14 @@ const KeyDeclaration* DeclarationOf(std::string_view path, std::string_view file
   const auto it = all.find(wildcard.empty() ? path : std::string_view(wildcard));
   if (it == all.end()) return nullptr;
   for (const KeyDeclaration& d : it->second) {
+    if (d.file == file && (d.ranged || d.fixed)) return &d;
+  }
+  // The file states no rule for it (a family that only changes a value, or explains it, or no
+  // template named): the first declaration that states one, else the file's own.
+  for (const KeyDeclaration& d : it->second) {
+    if (d.ranged || d.fixed) return &d;
+  }
+  for (const KeyDeclaration& d : it->second) {
     if (d.file == file) return &d;
   }
   // No template named: the first declaration that states a rule.

@@ -68,16 +68,20 @@ TEST_P(EveryFamily, RunsTheDeepKneeBendTo120DegFromASettledStart) {
   EXPECT_EQ(r.result.status, RunStatus::kCompleted) << r.result.reason;
   EXPECT_EQ(r.result.OutcomeValue("settle_converged"), 1.0);
   EXPECT_GT(r.result.OutcomeValue("max_flexion_deg"), 119.0);
-  // The loads stay in the range of MODEL.md §11's plausibility check for a deep bend (3-5.5 BW
-  // of quadriceps; the tibiofemoral force between 2.5 and 5 BW) for every family.
+  // The loads stay near MODEL.md §11's plausibility range for a deep bend (3-5.5 BW of
+  // quadriceps; the tibiofemoral force between 2.5 and 5 BW) for every family, with room for
+  // the default posture's excess (docs/deep_knee_bend.md) and for the rotating hinge, whose
+  // axle at the condyles' centre allows no rollback: the reproduced model's was 28 % above its
+  // PCR's (5.3 against 4.15 BW), genu's is 25 % above.
   EXPECT_GT(r.result.OutcomeValue("peak_quadriceps_force_BW"), 3.0);
-  EXPECT_LT(r.result.OutcomeValue("peak_quadriceps_force_BW"), 6.5);
+  EXPECT_LT(r.result.OutcomeValue("peak_quadriceps_force_BW"), 7.5);
   EXPECT_GT(r.result.OutcomeValue("peak_tibiofemoral_force_BW"), 2.5);
   EXPECT_LT(r.result.OutcomeValue("peak_tibiofemoral_force_BW"), 5.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Implants, EveryFamily,
-                         testing::Values("pcr", "ps", "pcs", "bcs", "bcr", "medial_pivot"));
+                         testing::Values("pcr", "ps", "pcs", "bcs", "bcr", "medial_pivot",
+                                         "rotating_hinge"));
 
 // The soft-tissue set follows the family's data (MODEL.md §6's table).
 TEST(ImplantFamilies, EachKeepsTheCruciatesItsTableKeeps) {
@@ -90,6 +94,14 @@ TEST(ImplantFamilies, EachKeepsTheCruciatesItsTableKeeps) {
     EXPECT_EQ(HasBundleOf(m, LigamentStructure::kPcl), kept.second) << family;
     EXPECT_TRUE(HasBundleOf(m, LigamentStructure::kMcl)) << family;
     EXPECT_TRUE(HasBundleOf(m, LigamentStructure::kLcl)) << family;
+  }
+  // The hinges resect every cruciate and collateral.
+  for (const char* family : {"rotating_hinge", "fixed_hinge"}) {
+    const Model m = BuildModel(FamilyConfig(family));
+    for (LigamentStructure s : {LigamentStructure::kAcl, LigamentStructure::kPcl,
+                                LigamentStructure::kMcl, LigamentStructure::kLcl}) {
+      EXPECT_FALSE(HasBundleOf(m, s)) << family;
+    }
   }
   // MODEL.md §6's default slopes.
   EXPECT_EQ(FamilyConfig("pcr").Number("implant.placement.tibial_slope_deg"), 6.0);
@@ -125,6 +137,32 @@ TEST(ImplantFamilies, TheMedialPivotHoldsItsMedialCondyle) {
   const double medial = std::abs(mp.result.OutcomeValue("medial_ap_excursion_mm"));
   EXPECT_LT(medial, 1.0);
   EXPECT_LT(medial, std::abs(mp.result.OutcomeValue("lateral_ap_excursion_mm")));
+}
+
+// The hinges turn: the rotating hinge's insert on the tray (its axle's ring carries the femur's
+// axial rotation), the fixed-bearing hinge's pin body inside the tray; each the only one of
+// the two with its coordinate active. The fixed-bearing hinge's femur rides up and down on its
+// J-curve while its axle slides in the slot.
+// The fixed-bearing hinge's deep knee bend does not settle yet (docs/implants.md), so only its
+// model is checked here; its slot's free SI travel is ImplantParametric.TheHingeHolds....
+TEST(ImplantFamilies, TheHingesTurnOnTheirOwnCoordinates) {
+  const FamilyRun& rh = Family("rotating_hinge");
+  const Model fh = BuildModel(FamilyConfig("fixed_hinge"));
+  EXPECT_TRUE(rh.model.active[kBearingRotation]);
+  EXPECT_FALSE(rh.model.active[kPinRotation]);
+  EXPECT_FALSE(fh.active[kBearingRotation]);
+  EXPECT_TRUE(fh.active[kPinRotation]);
+  int on_pin = 0;
+  for (const ContactPair& p : fh.contacts) on_pin += p.surface_body == kPin;
+  EXPECT_EQ(on_pin, 4);  // the slot's two walls and the pin body's two sides
+  auto range = [](const std::vector<double>& v) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    return *hi - *lo;
+  };
+  EXPECT_GT(range(Series(rh, "bearing_rotation_deg")), 0.5);
+  EXPECT_EQ(range(Series(rh, "pin_rotation_deg")), 0.0);
+  EXPECT_GT(Family("rotating_hinge").result.OutcomeValue("peak_quadriceps_force_BW"),
+            Family("pcr").result.OutcomeValue("peak_quadriceps_force_BW"));
 }
 
 // The raised anterior lip: the fitted plateau rises by the lip's height at the outline's

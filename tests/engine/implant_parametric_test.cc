@@ -477,8 +477,9 @@ TEST(ImplantParametric, TheHingeHoldsItsAxleWithinItsClearance) {
     EXPECT_NEAR(depth(ring[k], towards[k ^ 1], 0.0), -delta - clear, tol) << ring[k].name;
   }
   p.housing = "slot";
-  const std::vector<Articulation> slot = BuildHinge(p, c, kInsert);
-  ASSERT_EQ(slot.size(), 2u);
+  const std::vector<Articulation> slot = BuildHinge(p, c, kPin);
+  ASSERT_EQ(slot.size(), 4u);  // the AP walls, then the sides against the femoral box
+  EXPECT_EQ(slot[0].surface_body, kPin);
   for (int k = 0; k < 2; ++k) {
     EXPECT_NEAR(depth(slot[k], towards[k], 0.0), delta - clear, tol) << slot[k].name;
     // Free in SI: 8 mm up or down, still the same AP clearance, never the other wall.
@@ -486,6 +487,23 @@ TEST(ImplantParametric, TheHingeHoldsItsAxleWithinItsClearance) {
       EXPECT_NEAR(depth(slot[k], Eigen::Vector3d(0, si * kMm, 0), 0.0), -clear, tol);
     }
     EXPECT_LT(depth(slot[k], towards[k ^ 1], 0.0), -clear);
+  }
+  // The sides: the femur moved medially by δ meets the lateral side by δ - box clearance (and
+  // laterally, the medial one); tilted in varus-valgus by α about the axle, the box wall meets
+  // the side's edge h/2 above or below the axle: depth w/2 - (w/2 + c) cos α + (h/2) sin α.
+  const double box = p.box_clearance_mm * kMm, half_w = 0.5 * p.post_width_mm * kMm;
+  EXPECT_EQ(slot[2].name, "hinge_lateral");
+  EXPECT_NEAR(depth(slot[2], kZero, 0.0), -box, tol);
+  EXPECT_NEAR(depth(slot[2], Eigen::Vector3d(0, 0, -delta), 0.0), delta - box, tol);
+  EXPECT_NEAR(depth(slot[3], Eigen::Vector3d(0, 0, delta), 0.0), delta - box, tol);
+  EXPECT_NEAR(depth(slot[2], Eigen::Vector3d(0, 5 * kMm, -delta), 60 * kDeg), delta - box, tol);
+  const double alpha = 2.0 * kDeg, half_h = 0.5 * p.housing_height_mm * kMm;
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (int k : {2, 3}) {
+    const double d = DeepestPenetration(slot[k].cloud, slot[k].surface, tilt, c - tilt * pin_F);
+    EXPECT_NEAR(d, half_w - (half_w + box) * std::cos(alpha) + half_h * std::sin(alpha), tol)
+        << slot[k].name;
   }
 }
 
