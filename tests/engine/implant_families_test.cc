@@ -71,8 +71,8 @@ TEST_P(EveryFamily, RunsTheDeepKneeBendTo120DegFromASettledStart) {
   // The loads stay near MODEL.md §11's plausibility range for a deep bend (3-5.5 BW of
   // quadriceps; the tibiofemoral force between 2.5 and 5 BW) for every family, with room for
   // the default posture's excess (docs/deep_knee_bend.md) and for the rotating hinge, whose
-  // axle at the condyles' centre allows no rollback: the reproduced model's was 28 % above its
-  // PCR's (5.3 against 4.15 BW), genu's is 25 % above.
+  // axle at the condyles' centre allows no rollback (the reproduced model's was 28 % above its
+  // PCR's, 5.3 against 4.15 BW; genu's is 9 % above, docs/implants.md).
   EXPECT_GT(r.result.OutcomeValue("peak_quadriceps_force_BW"), 3.0);
   EXPECT_LT(r.result.OutcomeValue("peak_quadriceps_force_BW"), 7.5);
   EXPECT_GT(r.result.OutcomeValue("peak_tibiofemoral_force_BW"), 2.5);
