@@ -53,12 +53,9 @@ void BM_DeepKneeBend(benchmark::State& state) {
 }
 BENCHMARK(BM_DeepKneeBend)->Unit(benchmark::kSecond)->Iterations(1);
 
-// The default bend's first 60 degrees (2.5 s of activity), which runs to completion.
-void BM_DeepKneeBendTo60(benchmark::State& state) {
-  genu::Config c = genu::Config::Defaults();
-  c.Set("activity.end_flexion_deg=60");
-  c.Set("activity.duration_s=2.5");
-  const genu::Model model = genu::BuildModel(c);
+// Runs the model once per iteration, with its completion, evaluations, steps and simulated
+// time as counters.
+void SimulateWithCounters(benchmark::State& state, const genu::Model& model) {
   for (auto _ : state) {
     const genu::SimulationResult r = genu::Simulate(model);
     benchmark::DoNotOptimize(r.outcomes.data());
@@ -67,6 +64,14 @@ void BM_DeepKneeBendTo60(benchmark::State& state) {
     state.counters["steps"] = static_cast<double>(r.stats.steps);
     state.counters["simulated_s"] = r.Find("time_s")->values.back();
   }
+}
+
+// The default bend's first 60 degrees (2.5 s of activity), which runs to completion.
+void BM_DeepKneeBendTo60(benchmark::State& state) {
+  genu::Config c = genu::Config::Defaults();
+  c.Set("activity.end_flexion_deg=60");
+  c.Set("activity.duration_s=2.5");
+  SimulateWithCounters(state, genu::BuildModel(c));
 }
 BENCHMARK(BM_DeepKneeBendTo60)->Unit(benchmark::kSecond)->Iterations(3);
 
@@ -78,15 +83,8 @@ void BM_FamilyDeepKneeBend(benchmark::State& state) {
   const std::string family = kFamilies[state.range(0)];
   genu::Config c = genu::Config::Defaults();
   c.Set("implant.type=\"" + family + "\"");
-  const genu::Model model = genu::BuildModel(c);
   state.SetLabel(family);
-  for (auto _ : state) {
-    const genu::SimulationResult r = genu::Simulate(model);
-    benchmark::DoNotOptimize(r.outcomes.data());
-    state.counters["completed"] = r.status == genu::RunStatus::kCompleted;
-    state.counters["rhs"] = static_cast<double>(r.stats.rhs_evaluations);
-    state.counters["steps"] = static_cast<double>(r.stats.steps);
-  }
+  SimulateWithCounters(state, genu::BuildModel(c));
 }
 BENCHMARK(BM_FamilyDeepKneeBend)
     ->ArgName("family")

@@ -1,5 +1,7 @@
 #include "model/implant_geometry.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -22,6 +24,14 @@ std::vector<Articulation> StandardArticulations() {
   a[2].cloud_body = kPatella;
   a[2].surface_body = kFemur;
   return a;
+}
+
+Eigen::Matrix3d FaceFrame(const Eigen::Vector3d& u_B, const Eigen::Vector3d& h_B) {
+  Eigen::Matrix3d R;
+  R.col(0) = u_B;
+  R.col(1) = h_B;
+  R.col(2) = u_B.cross(h_B);
+  return R;
 }
 
 std::string CamPostChannel(const std::string& name) {

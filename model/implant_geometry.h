@@ -62,6 +62,10 @@ struct ImplantGeometry {
 // posterior one, "<name>_cam_post" for any other (the BCS's "anterior_cam_post").
 std::string CamPostChannel(const std::string& name);
 
+// The frame of a Cartesian face (a post's, a hinge housing's) in its body B: h (the chart's
+// height, out of the material) along h_B, u along u_B, v = u x h.
+Eigen::Matrix3d FaceFrame(const Eigen::Vector3d& u_B, const Eigen::Vector3d& h_B);
+
 // The lateral and medial condyles on their plateaus (femur on insert) and the dome on the
 // trochlea (patella on femur), empty, for a builder to fill.
 std::vector<Articulation> StandardArticulations();

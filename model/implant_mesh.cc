@@ -306,10 +306,7 @@ MeshImplant BuildMeshImplant(const MeshImplantParams& p) {
                                (cp.anterior_face ? "anteriorly" : "posteriorly") +
                                " within implant.cam_post." + cp.name + ".max_slope_deg");
     }
-    Eigen::Matrix3d R_IS;
-    R_IS.col(0) = Eigen::Vector3d::UnitY();
-    R_IS.col(1) = out_of_post;
-    R_IS.col(2) = R_IS.col(0).cross(R_IS.col(1));
+    const Eigen::Matrix3d R_IS = FaceFrame(Eigen::Vector3d::UnitY(), out_of_post);
     Eigen::Vector3d origin(0.0, std::numeric_limits<double>::infinity(), 0.0);
     for (const Sample& x : face) {
       origin.x() += x.p.x() / face.size();

@@ -83,12 +83,16 @@ std::vector<NumberKey> NumberKeys() {
   return keys;
 }
 
-// The number keys of one cam-post pair, implant.cam_post.<name>.<leaf>.
-struct CamPostKey {
+// A number key of a parameter table (a cam-post pair's, the hinge's): its leaf name under the
+// table's prefix, and the member it fills.
+template <typename Params>
+struct LeafKey {
   const char* leaf;
-  double CamPostParams::*field;
+  double Params::*field;
 };
-constexpr CamPostKey kCamPostKeys[] = {
+
+// The number keys of one cam-post pair, implant.cam_post.<name>.<leaf>.
+constexpr LeafKey<CamPostParams> kCamPostKeys[] = {
     {"post_ap_mm", &CamPostParams::post_ap_mm},
     {"post_base_si_mm", &CamPostParams::post_base_si_mm},
     {"post_height_mm", &CamPostParams::post_height_mm},
@@ -105,11 +109,7 @@ constexpr CamPostKey kCamPostKeys[] = {
 constexpr const char* kCamPostFaceKey = "post_face";  // "posterior" or "anterior"
 
 // The number keys of the hinge, implant.hinge.<leaf>.
-struct HingeKey {
-  const char* leaf;
-  double HingeParams::*field;
-};
-constexpr HingeKey kHingeKeys[] = {
+constexpr LeafKey<HingeParams> kHingeKeys[] = {
     {"pin_ap_mm", &HingeParams::pin_ap_mm},
     {"pin_si_mm", &HingeParams::pin_si_mm},
     {"pin_radius_mm", &HingeParams::pin_radius_mm},
@@ -141,14 +141,6 @@ PointCloud CylinderCloud(double cx, double cy, double r, double w, double spacin
   return cloud;
 }
 
-// A Cartesian face frame in body B: h along `h_B`, u along `u_B`, v = u x h.
-Eigen::Matrix3d FaceFrame(const Eigen::Vector3d& u_B, const Eigen::Vector3d& h_B) {
-  Eigen::Matrix3d R;
-  R.col(0) = u_B;
-  R.col(1) = h_B;
-  R.col(2) = u_B.cross(h_B);
-  return R;
-}
 #undef GENU_KEY
 
 std::vector<IntegerKey> IntegerKeys() {
@@ -397,7 +389,7 @@ ParametricImplantParams ParametricImplantParamsFromConfig(const Config& config) 
     const std::string prefix = "implant.cam_post." + name + ".";
     CamPostParams cp;
     cp.name = name;
-    for (const CamPostKey& k : kCamPostKeys) cp.*k.field = config.Number(prefix + k.leaf);
+    for (const auto& k : kCamPostKeys) cp.*k.field = config.Number(prefix + k.leaf);
     const std::string face = config.String(prefix + kCamPostFaceKey);
     if (face != "posterior" && face != "anterior") {
       config.Problem(prefix + kCamPostFaceKey, "must be \"posterior\" or \"anterior\"");
@@ -407,7 +399,7 @@ ParametricImplantParams ParametricImplantParamsFromConfig(const Config& config) 
   }
   if (config.Has("implant.hinge.housing")) {
     p.has_hinge = true;
-    for (const HingeKey& k : kHingeKeys) {
+    for (const auto& k : kHingeKeys) {
       p.hinge.*k.field = config.Number(std::string("implant.hinge.") + k.leaf);
     }
     const double degree = config.Number("implant.hinge.fit_degree");
@@ -429,11 +421,11 @@ std::vector<std::string> ParametricImplantParamKeys(const Config& config) {
   for (const IntegerKey& k : IntegerKeys()) keys.push_back(k.path);
   for (const std::string& name : config.Children("implant.cam_post")) {
     const std::string prefix = "implant.cam_post." + name + ".";
-    for (const CamPostKey& k : kCamPostKeys) keys.push_back(prefix + k.leaf);
+    for (const auto& k : kCamPostKeys) keys.push_back(prefix + k.leaf);
     keys.push_back(prefix + kCamPostFaceKey);
   }
   if (config.Has("implant.hinge.housing")) {
-    for (const HingeKey& k : kHingeKeys) keys.push_back(std::string("implant.hinge.") + k.leaf);
+    for (const auto& k : kHingeKeys) keys.push_back(std::string("implant.hinge.") + k.leaf);
     keys.push_back("implant.hinge.fit_degree");
     keys.push_back("implant.hinge.housing");
   }

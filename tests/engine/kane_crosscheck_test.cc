@@ -36,6 +36,20 @@
 namespace genu {
 namespace {
 
+// A random state about the model's initial pose: each active coordinate displaced (flexion by
+// up to 0.6 rad, the other rotations 0.2 rad, translations 10 mm) and moving (rotations up to
+// 2 rad/s, translations 0.2 m/s); held coordinates at their values, still.
+void RandomActiveState(const Model& model, std::mt19937& rng, VectorQ& q, VectorQ& u) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  q = model.q_initial;
+  u = VectorQ::Zero();
+  for (int i = 0; i < kNq; ++i) {
+    if (!model.active[i]) continue;
+    q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
+    u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
+  }
+}
+
 Eigen::Matrix3d Inertia(double xx, double yy, double zz, double xy, double yz, double zx) {
   Eigen::Matrix3d I;
   I << xx, xy, zx, xy, yy, yz, zx, yz, zz;
@@ -382,15 +396,10 @@ TEST(Dynamics, MassMatrixIsSymmetricPositiveDefiniteAndMatchesKineticEnergy) {
     const char* which = model.active[kBearingRotation] ? "turning parts active" : "held";
     Workspace ws(model);
     std::mt19937 rng(7);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
     double worst_symmetry = 0.0, worst_hessian = 0.0;
     for (int trial = 0; trial < 5; ++trial) {
-      VectorQ q = model.q_initial, u = VectorQ::Zero();
-      for (int i = 0; i < kNq; ++i) {
-        if (!model.active[i]) continue;
-        q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
-        u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
-      }
+      VectorQ q, u;
+      RandomActiveState(model, rng, q, u);
       ws.q = q;
       ws.u = u;
       Forward(model, ws);
@@ -472,15 +481,10 @@ TEST(Dynamics, BiasAndGravityForcesMatchLagrangesEquations) {
     };
 
     std::mt19937 rng(5);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
     double worst_bias = 0.0, worst_gravity = 0.0;
     for (int trial = 0; trial < 5; ++trial) {
-      VectorQ q = model.q_initial, u = VectorQ::Zero();
-      for (int i = 0; i < kNq; ++i) {
-        if (!model.active[i]) continue;
-        q[i] += (i == kKneeFlexion ? 0.6 : (i % 6 < 3 ? 0.2 : 0.01)) * unit(rng);
-        u[i] = (i % 6 < 3 ? 2.0 : 0.2) * unit(rng);
-      }
+      VectorQ q, u;
+      RandomActiveState(model, rng, q, u);
       const double h = 1e-5;
       const VectorQ dp_dt = (momentum(q + h * u, u) - momentum(q - h * u, u)) / (2.0 * h);
       VectorQ dT_dq = VectorQ::Zero(), dV_dq = VectorQ::Zero();
