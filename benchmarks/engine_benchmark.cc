@@ -77,8 +77,8 @@ BENCHMARK(BM_DeepKneeBendTo60)->Unit(benchmark::kSecond)->Iterations(3);
 
 // The default deep knee bend to 120 deg with each implant family (docs/implants.md): the
 // target is at most 1.5 times the PCR's time, the ratio read from one run of this benchmark.
-const char* const kFamilies[] = {"pcr", "ps",           "pcs",           "bcs",
-                                 "bcr", "medial_pivot", "rotating_hinge"};
+const char* const kFamilies[] = {
+    "pcr", "ps", "pcs", "bcs", "bcr", "medial_pivot", "rotating_hinge", "fixed_hinge"};
 void BM_FamilyDeepKneeBend(benchmark::State& state) {
   const std::string family = kFamilies[state.range(0)];
   genu::Config c = genu::Config::Defaults();
@@ -88,7 +88,7 @@ void BM_FamilyDeepKneeBend(benchmark::State& state) {
 }
 BENCHMARK(BM_FamilyDeepKneeBend)
     ->ArgName("family")
-    ->DenseRange(0, 6)
+    ->DenseRange(0, 7)
     ->Unit(benchmark::kSecond)
     ->Iterations(3);
 

@@ -174,6 +174,54 @@ int SolveInTurn(const Model& model, Workspace& ws, const Unknowns<N>& a, double 
   return iterations;
 }
 
+// MODEL.md §8's reference method: every unknown steps along the sign of its residual (F_Q up
+// while the knee's flexion residual flexes it, a position toward the force on it), its step
+// halved when that sign flips and grown by half when it holds (a per-unknown adaptive step,
+// so that an unknown far from its equilibrium travels while one near it closes in). One
+// right-hand side per iteration, and no Jacobian: it does not stall where the Jacobian is
+// singular or the residual steps, as where a component floats in a clearance (a hinge's
+// housing and box walls, with no ligament about it) and a Newton step is either unbounded or
+// reversed by the contact it meets. It ends where Newton can take over: z and r at the state
+// of the smallest residual met. Returns the iterations taken.
+template <int N>
+int RelaxBySign(const Model& model, Workspace& ws, const Unknowns<N>& a, double flexion,
+                int max_iterations, typename Unknowns<N>::Vector& z,
+                typename Unknowns<N>::Vector& r) {
+  using Vector = typename Unknowns<N>::Vector;
+  constexpr double deg = std::numbers::pi / 180.0;
+  // First and largest steps: F_Q 10 / 200 N; rotations 0.2 / 2 deg; translations 0.1 / 1 mm.
+  auto first_step = [](int i) { return i == 0 ? 10.0 : (IsRotation(i) ? 0.2 * deg : 1e-4); };
+  auto largest_step = [](int i) { return i == 0 ? 200.0 : (IsRotation(i) ? 2.0 * deg : 1e-3); };
+  Vector step, sign_prev = Vector::Zero();
+  for (int i = 0; i < N; ++i) step[i] = first_step(i);
+  Vector zc = z;
+  Vector rc = Residual(model, ws, a, zc, flexion);
+  r = rc;
+  int iterations = 0;
+  for (; iterations < max_iterations && !Converged(rc); ++iterations) {
+    for (int i = 0; i < N; ++i) {
+      if (a.held[i]) continue;
+      const double sign = rc[i] > 0.0 ? 1.0 : (rc[i] < 0.0 ? -1.0 : 0.0);
+      if (sign * sign_prev[i] < 0.0) {
+        step[i] *= 0.5;
+        sign_prev[i] = 0.0;  // no move this iteration: the next sign decides
+        continue;
+      }
+      if (sign * sign_prev[i] > 0.0) step[i] = std::min(1.5 * step[i], largest_step(i));
+      zc[i] += sign * step[i];
+      sign_prev[i] = sign;
+    }
+    zc[0] = std::max(0.0, zc[0]);
+    rc = Residual(model, ws, a, zc, flexion);
+    if (!rc.allFinite()) break;
+    if (rc.norm() < r.norm()) {
+      z = zc;
+      r = rc;
+    }
+  }
+  return iterations;
+}
+
 // A settled patella that a knee can hold: it flexes with the knee (pf_flexion runs opposite to
 // knee flexion, about -0.7 of it in a bend, docs/frames.md), and neither spins nor tilts by more
 // than 30 deg. The searches can end in equilibria outside these bounds (a patella turned
@@ -207,7 +255,7 @@ void SettleOver(const Model& model, Workspace& ws, SettleResult& result) {
     zs[0] = ws.quadriceps_force_N;
     const Vector z_start = zs;
     result.iterations += Solve(model, ws, a, flexion, false, 100, zs, rs);
-    bool in_turn = false;
+    bool in_turn = false, by_sign = false;
     if (!Converged(rs)) {
       Vector zt = z_start, rt;
       result.iterations += SolveInTurn(model, ws, a, flexion, zt, rt);
@@ -217,6 +265,18 @@ void SettleOver(const Model& model, Workspace& ws, SettleResult& result) {
         in_turn = true;
       }
     }
+    if (!Converged(rs)) {
+      // The reference method from the start, then Newton from where it ends.
+      Vector zr = z_start, rr;
+      result.iterations += RelaxBySign(model, ws, a, flexion, 4000, zr, rr);
+      if (!Converged(rr)) result.iterations += Solve(model, ws, a, flexion, false, 50, zr, rr);
+      if (rr.norm() < rs.norm()) {
+        zs = zr;
+        rs = rr;
+        in_turn = false;
+        by_sign = true;
+      }
+    }
     const bool plausible_s = PatellaPlausible(a.Scatter(zs, held), flexion);
     if (first || (plausible_s && !plausible) ||
         (plausible_s == plausible && rs.norm() < r.norm())) {
@@ -224,6 +284,7 @@ void SettleOver(const Model& model, Workspace& ws, SettleResult& result) {
       r = rs;
       plausible = plausible_s;
       result.in_turn = in_turn;
+      result.by_sign = by_sign;
       result.on_groove = starts.size() > 1 && s == 0;
     }
     first = false;
@@ -261,6 +322,7 @@ SettleResult Settle(const Model& model, Workspace& ws) {
   if (!plausible) msg << " (the patella's pose is implausible)";
   if (result.on_groove) msg << " (from the patella carried along the groove)";
   if (result.in_turn) msg << " (quadriceps force and positions in turn)";
+  if (result.by_sign) msg << " (stepping by the residuals' signs, then Newton)";
   msg << ": residuals " << result.max_force_residual_N << " N, " << result.max_moment_residual_N_m
       << " N m; quadriceps " << ws.quadriceps_force_N << " N";
   result.message = msg.str();

@@ -16,7 +16,9 @@
 // loaded, flexed knee can settle into false equilibria (the patella spun by ~50 deg: stair
 // ascent of docs/validation.md). For each start, when the joint search does not converge, a
 // second search solves in turn for the eleven positions at a held quadriceps force and for the
-// force by secant steps on the flexion residual. The best state of all is kept: one whose
+// force by secant steps on the flexion residual; when that does not converge either, a third
+// runs the spec's reference method (each unknown stepped along its residual's sign, its step
+// halved on a flip) and Newton from where it ends. The best state of all is kept: one whose
 // patella flexes with the knee and neither spins nor tilts by more than 30 deg first (a state
 // outside these bounds is a false equilibrium and counts as not settled), then the smallest
 // residual.
@@ -33,6 +35,7 @@ struct SettleResult {
   bool converged = false;
   int iterations = 0;             // Newton iterations, of both searches
   bool in_turn = false;           // the state came from the second search (settle.cc)
+  bool by_sign = false;           // ... from the third, the reference method's (settle.cc)
   bool patella_plausible = true;  // flexing with the knee, spin and tilt within 30 deg
   bool on_groove = false;         // ... from the start with the patella on the groove (model.h)
   double max_force_residual_N = 0.0;

@@ -81,7 +81,7 @@ TEST_P(EveryFamily, RunsTheDeepKneeBendTo120DegFromASettledStart) {
 
 INSTANTIATE_TEST_SUITE_P(Implants, EveryFamily,
                          testing::Values("pcr", "ps", "pcs", "bcs", "bcr", "medial_pivot",
-                                         "rotating_hinge"));
+                                         "rotating_hinge", "fixed_hinge"));
 
 // The soft-tissue set follows the family's data (MODEL.md §6's table).
 TEST(ImplantFamilies, EachKeepsTheCruciatesItsTableKeeps) {
@@ -140,20 +140,18 @@ TEST(ImplantFamilies, TheMedialPivotHoldsItsMedialCondyle) {
 }
 
 // The hinges turn: the rotating hinge's insert on the tray (its axle's ring carries the femur's
-// axial rotation), the fixed-bearing hinge's pin body inside the tray; each the only one of
-// the two with its coordinate active. The fixed-bearing hinge's femur rides up and down on its
-// J-curve while its axle slides in the slot.
-// The fixed-bearing hinge's deep knee bend does not settle yet (docs/implants.md), so only its
-// model is checked here; its slot's free SI travel is ImplantParametric.TheHingeHolds....
+// axial rotation), the fixed-bearing hinge's pin body inside the tray (its slot's walls carry
+// it); each the only one of the two with its coordinate active, and the pin body turning with
+// the femur. The slot's free SI travel is ImplantParametric.TheHingeHolds....
 TEST(ImplantFamilies, TheHingesTurnOnTheirOwnCoordinates) {
   const FamilyRun& rh = Family("rotating_hinge");
-  const Model fh = BuildModel(FamilyConfig("fixed_hinge"));
+  const FamilyRun& fh = Family("fixed_hinge");
   EXPECT_TRUE(rh.model.active[kBearingRotation]);
   EXPECT_FALSE(rh.model.active[kPinRotation]);
-  EXPECT_FALSE(fh.active[kBearingRotation]);
-  EXPECT_TRUE(fh.active[kPinRotation]);
+  EXPECT_FALSE(fh.model.active[kBearingRotation]);
+  EXPECT_TRUE(fh.model.active[kPinRotation]);
   int on_pin = 0;
-  for (const ContactPair& p : fh.contacts) on_pin += p.surface_body == kPin;
+  for (const ContactPair& p : fh.model.contacts) on_pin += p.surface_body == kPin;
   EXPECT_EQ(on_pin, 4);  // the slot's two walls and the pin body's two sides
   auto range = [](const std::vector<double>& v) {
     const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
@@ -161,6 +159,12 @@ TEST(ImplantFamilies, TheHingesTurnOnTheirOwnCoordinates) {
   };
   EXPECT_GT(range(Series(rh, "bearing_rotation_deg")), 0.5);
   EXPECT_EQ(range(Series(rh, "pin_rotation_deg")), 0.0);
+  EXPECT_GT(range(Series(fh, "pin_rotation_deg")), 0.5);
+  EXPECT_EQ(range(Series(fh, "bearing_rotation_deg")), 0.0);
+  // The pin body follows the femur's axial rotation within its slot's clearance.
+  const std::vector<double>& pin = Series(fh, "pin_rotation_deg");
+  const std::vector<double>& femur = Series(fh, "internal_rotation_deg");
+  for (size_t i = 0; i < pin.size(); ++i) EXPECT_NEAR(pin[i], femur[i], 1.0) << i;
   EXPECT_GT(Family("rotating_hinge").result.OutcomeValue("peak_quadriceps_force_BW"),
             Family("pcr").result.OutcomeValue("peak_quadriceps_force_BW"));
 }

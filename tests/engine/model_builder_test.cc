@@ -469,6 +469,33 @@ TEST(Settle, TheSettledStateIsInEquilibriumWhenEvaluatedAfresh) {
   }
 }
 
+// The fixed-bearing hinge has no ligament about its femur: the femur floats in the clearances
+// of its slot and of its box's walls, and the pin body turns freely in the tray, so that the
+// Jacobian of the residuals is singular there and a Newton step is either unbounded or turned
+// back by the wall it meets. Both Newton searches stop short (89 N, 6 N m); the spec's
+// reference method (each unknown stepped by its residual's sign) reaches the tolerances, and the
+// state is an equilibrium when evaluated afresh, the pin body's rotation included.
+TEST(Settle, SettlesTheFixedBearingHingeByTheResidualsSigns) {
+  Config c = Config::Defaults();
+  c.Set("implant.type=\"fixed_hinge\"");
+  const Model m = BuildModel(c);
+  Workspace ws(m);
+  const SettleResult r = ExpectSettled(m, ws);
+  EXPECT_TRUE(r.by_sign) << r.message;
+  EXPECT_TRUE(r.patella_plausible) << r.message;
+  Workspace fresh(m);
+  fresh.q = ws.q;
+  fresh.u.setZero();
+  fresh.quadriceps_force_N = ws.quadriceps_force_N;
+  Forward(m, fresh);
+  const VectorQ residual = fresh.qfrc_applied - fresh.qfrc_bias;
+  for (int i = 0; i < kNq; ++i) {
+    if (!m.active[i]) continue;
+    const bool translation = (i >= kKneeTx && i <= kKneeTz) || (i >= kPfTx && i <= kPfTz);
+    EXPECT_LT(std::abs(residual[i]), translation ? 5.0 : 0.5) << CoordinateName(i);
+  }
+}
+
 // A state whose residuals are not finite (here a bundle whose ends coincide, so that its
 // direction is 0/0) is not settled, and its residuals read NaN rather than the largest finite
 // ones: std::max would drop a NaN and report a degenerate state as 0 N, 0 N m.
