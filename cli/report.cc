@@ -13,6 +13,7 @@ namespace {
 struct ReportOptions {
   std::vector<std::string> files;
   std::string folder = "report";
+  std::string x;  // "", "flexion" or "pct"
 };
 
 int RunReport(const ReportOptions& o) {
@@ -31,7 +32,10 @@ int RunReport(const ReportOptions& o) {
     return kExitBadInput;
   }
   try {
-    WriteReport(runs, labels, o.folder);
+    const ReportX x = o.x == "flexion" ? ReportX::kFlexion
+                      : o.x == "pct"   ? ReportX::kActivityPct
+                                       : ReportX::kAuto;
+    WriteReport(runs, labels, o.folder, x);
   } catch (const std::exception& e) {
     std::cerr << "genu report: " << e.what() << "\n";
     return kExitBadInput;
@@ -47,10 +51,16 @@ void RegisterReport(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "report",
       "Write plots (PNG and SVG) of condylar AP translation, axial rotation, tibiofemoral, "
-      "patellofemoral, quadriceps and ligament forces against flexion, several runs overlaid, "
+      "patellofemoral, quadriceps and ligament forces against flexion or activity %, several runs "
+      "overlaid, "
       "with CSV of every channel and an index.html (needs gnuplot)");
   sub->add_option("files", o->files, "Result files written by genu simulate")->required();
   sub->add_option("-o,--output", o->folder, "Report folder")->capture_default_str();
+  sub->add_option("--x", o->x,
+                  "The plots' x-axis: flexion (knee flexion, deg) or pct (activity %); by default "
+                  "flexion when every run's flexion is monotone, activity % otherwise (stance "
+                  "phases, squat to rise)")
+      ->check(CLI::IsMember({"flexion", "pct"}));
   sub->callback([o] { SetExitCode(RunReport(*o)); });
 }
 

@@ -9,6 +9,13 @@
 namespace genu {
 
 FlexionProfile::Sample FlexionProfile::operator()(double t) const {
+  if (turn_around) {
+    // Two ramps of half the duration each: down to the turn-around, back up to return_deg.
+    const FlexionProfile down{start_deg, end_deg, 0.5 * duration_s, blend_s};
+    if (t <= down.duration_s) return down(t);
+    const FlexionProfile up{end_deg, return_deg, down.duration_s, blend_s};
+    return up(t - down.duration_s);
+  }
   // Constant rate r between two blends of length T_b in which the rate follows the quintic
   // smoothstep 10 s^3 - 15 s^4 + 6 s^5; each blend covers r T_b / 2.
   const double span = end_deg - start_deg;

@@ -78,7 +78,7 @@ KneeLoad KneeLoadFromGround(const Model& model, const Workspace& ws,
   Eigen::Vector3d force = -g.force_N;
   // Moment of the ground's wrench about the knee: M_O + (O - knee) x F.
   Eigen::Vector3d moment = -(g.moment_N_m - out.p_knee_W.cross(g.force_N));
-  for (int b : {kFoot, kTibia, kInsert, kPin}) {
+  for (int b : {kFoot, kToes, kTibia, kInsert, kPin}) {
     const BodyKinematics& k = ws.body[b];
     const double m = model.bodies[b].mass_kg;
     Eigen::Vector3d a = k.a_bias_Bcm_W, alpha = k.alpha_bias_W;
@@ -100,7 +100,7 @@ KneeLoad KneeLoadFromForces(const Workspace& ws) {
   const BodyKinematics& tibia = ws.body[kTibia];
   out.p_knee_W = tibia.p_WoBo_W;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
-  for (int b : {kFoot, kTibia, kInsert, kPin}) {
+  for (int b : {kFoot, kToes, kTibia, kInsert, kPin}) {
     // The sources that cross the knee; the others do not act on the shank (the hip spring, the
     // hip closure) or act within it (the ankle's posture couple, between foot and tibia; the
     // bearing's, between tray and insert or pin).

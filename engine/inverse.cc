@@ -25,7 +25,7 @@ double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 Vec2 Xy(const Eigen::Vector3d& v) { return Vec2(v.x(), v.y()); }
 
 bool OnShank(int body) {
-  return body == kFoot || body == kTibia || body == kInsert || body == kPin;
+  return body == kFoot || body == kToes || body == kTibia || body == kInsert || body == kPin;
 }
 bool OnThigh(int body) { return body == kFemur || body == kPatella; }
 

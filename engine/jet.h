@@ -44,6 +44,11 @@ inline Jet cos(Jet a) {
   const double s = std::sin(a.v), c = std::cos(a.v);
   return Chain(a, c, -s, -c);
 }
+// For a > 0.
+inline Jet sqrt(Jet a) {
+  const double r = std::sqrt(a.v);
+  return Chain(a, r, 0.5 / r, -0.25 / (r * a.v));
+}
 
 inline double Value(double x) { return x; }
 inline double Value(Jet x) { return x.v; }
@@ -130,6 +135,14 @@ inline Dual<N> cos(const Dual<N>& a) {
   const double s = std::sin(a.v);
   Dual<N> r(std::cos(a.v));
   for (int k = 0; k < N; ++k) r.d[k] = -s * a.d[k];
+  return r;
+}
+// For a > 0.
+template <int N>
+inline Dual<N> sqrt(const Dual<N>& a) {
+  const double v = std::sqrt(a.v);
+  Dual<N> r(v);
+  for (int k = 0; k < N; ++k) r.d[k] = (0.5 / v) * a.d[k];
   return r;
 }
 template <int N>

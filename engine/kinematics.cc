@@ -1,6 +1,7 @@
 #include "engine/kinematics.h"
 #include "engine/units.h"
 
+#include <cmath>
 #include <numbers>
 
 namespace genu {
@@ -43,6 +44,7 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
   // The prescribed angles: the tibia's lean relative to the foot and the pelvis's forward
   // flexion in ground, as functions of knee flexion or of time.
   S lean_rad, trunk_rad;
+  Mat3<S> R_foot_flat;  // the flexion-driven foot's rotation before its heel lift
   if (model.driver == ActivityDriver::kTime) {
     // Time-driven: the foot rotates about the heel, then (after the switch) about the
     // forefoot; every angle is a spline of the trial clock.
@@ -69,8 +71,40 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
     }
     R_WB[kFoot] = RotX(foot_rad[0]) * RotY(foot_rad[1]) * RotZ(foot_rad[2]);
     p_WoBo_W[kFoot] = Lift<S>(model.p_WoGround_W) - R_WB[kFoot] * Lift<S>(model.p_FootoGround_Foot);
+    R_foot_flat = R_WB[kFoot];
+    if (motion.heel_lift_deg != 0.0 && Value(flexion_deg) > motion.heel_lift_start_deg) {
+      // Heel lift: the foot turns heel up about its forefoot point, which stays where the foot
+      // puts it.
+      const double span = motion.heel_lift_full_deg - motion.heel_lift_start_deg;
+      const S x = (flexion_deg - motion.heel_lift_start_deg) / span;
+      const S s = Value(x) >= 1.0 ? S(1.0) : x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+      const Vec3<S> p_WoForefoot_W =
+          p_WoBo_W[kFoot] + R_WB[kFoot] * Lift<S>(motion.p_FootoForefoot_Foot);
+      R_WB[kFoot] = RotZ(-(motion.heel_lift_deg * kRadPerDeg) * s) * R_WB[kFoot];
+      p_WoBo_W[kFoot] = p_WoForefoot_W - R_WB[kFoot] * Lift<S>(motion.p_FootoForefoot_Foot);
+    }
     lean_rad = motion.tibia_lean_deg(flexion_deg) * kRadPerDeg;
     trunk_rad = motion.trunk_flexion_deg(flexion_deg) * kRadPerDeg;
+  }
+
+  // Toes: about the metatarsal heads, their angle in ground the foot's heel rise while it is
+  // negative (toes up at heel strike) and flat while it is positive (heel up), joined by the
+  // smooth minimum 0.5 (h - sqrt(h^2 + w^2)) + w / 2 of width w = 2 deg (flat to within 1 deg
+  // with the heel up). The flexion-driven heel lift turns the foot about that same point with
+  // the toes flat.
+  {
+    using std::sqrt;
+    constexpr double w = 2.0 * std::numbers::pi / 180.0;
+    const Vec3<S> p_WoMtp_W = p_WoBo_W[kFoot] + R_WB[kFoot] * Lift<S>(model.p_FootoToes_Foot);
+    if (model.driver == ActivityDriver::kTime) {
+      const S up = model.timed.foot_heel_rise_deg(t + model.timed.trial_start_s) * kRadPerDeg;
+      const S toes = 0.5 * (up - sqrt(up * up + S(w * w))) + S(0.5 * w);
+      R_WB[kToes] = RotZ(-toes);
+    } else {
+      R_WB[kToes] = R_WB[kFoot];
+      if (model.motion.heel_lift_deg != 0.0) R_WB[kToes] = R_foot_flat;
+    }
+    p_WoBo_W[kToes] = p_WoMtp_W;
   }
 
   // Tibia: leans forward about the ankle centre (the foot origin).
@@ -107,6 +141,10 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
 
   // Pelvis and upper body: at the femur's hip centre, its orientation prescribed in ground.
   R_WB[kPelvis] = RotZ(-trunk_rad);
+  if (model.driver == ActivityDriver::kTime && !model.timed.pelvis_rotation_deg.empty()) {
+    const S trial_t = t + model.timed.trial_start_s;
+    R_WB[kPelvis] = RotY(model.timed.pelvis_rotation_deg(trial_t) * kRadPerDeg) * R_WB[kPelvis];
+  }
   p_WoBo_W[kPelvis] = p_WoBo_W[kFemur] + R_WB[kFemur] * Lift<S>(model.p_FoHip_F);
 }
 

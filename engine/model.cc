@@ -4,7 +4,7 @@ namespace genu {
 
 const char* BodyName(int body) {
   static const char* names[kNumBodies] = {"foot",    "tibia",  "insert", "femur",
-                                          "patella", "pelvis", "pin"};
+                                          "patella", "pelvis", "pin",    "toes"};
   return names[body];
 }
 

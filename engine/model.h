@@ -17,8 +17,9 @@
 namespace genu {
 
 // Bodies (docs/frames.md). The tray is part of the tibia; the insert turns on it when the
-// bearing is mobile, and the hinge pin (fixed-bearing hinge) turns inside it.
-enum Body : int { kFoot = 0, kTibia, kInsert, kFemur, kPatella, kPelvis, kPin, kNumBodies };
+// bearing is mobile, and the hinge pin (fixed-bearing hinge) turns inside it. The foot is the
+// hindfoot and midfoot; the toes turn on it about the metatarsal heads (MODEL.md §3).
+enum Body : int { kFoot = 0, kTibia, kInsert, kFemur, kPatella, kPelvis, kPin, kToes, kNumBodies };
 const char* BodyName(int body);
 
 // Generalised coordinates (docs/frames.md): femur relative to tibia, patella relative to femur,
@@ -123,10 +124,14 @@ struct ContactPair {
 
 // Desired knee flexion of a flexion-driven activity: a ramp from start to end at a constant
 // rate, entered and left with quintic (minimum-jerk) blends so the acceleration is finite.
+// With turn_around, the ramp reaches end_deg at half the duration and a second ramp of the same
+// shape returns to return_deg by its end (squat to rise): end_deg is then the turn-around.
 struct FlexionProfile {
   double start_deg = 0.0, end_deg = 120.0;
   double duration_s = 4.0;  // whole activity
   double blend_s = 0.5;     // each blend
+  bool turn_around = false;
+  double return_deg = 0.0;
   struct Sample {
     double flexion_deg, rate_deg_per_s, accel_deg_per_s2;
   };
@@ -163,6 +168,13 @@ struct PrescribedMotion {
   // Foot rotation about the foot-ground point, about ground X, Y, Z, for flexion >= start.
   std::array<Polynomial, 3> foot_rotation_deg;
   double foot_start_flexion_deg = 0.0;
+  // Heel lift (MODEL.md §7, lunge): from heel_lift_start_deg of knee flexion the foot turns
+  // about its forefoot point (p_FootoForefoot_Foot, fixed in ground where the foot puts it),
+  // heel up, by heel_lift_deg times the quintic smoothstep of the flexion's progress to
+  // heel_lift_full_deg; 0 for none.
+  double heel_lift_deg = 0.0;
+  double heel_lift_start_deg = 0.0, heel_lift_full_deg = 90.0;
+  Eigen::Vector3d p_FootoForefoot_Foot = Eigen::Vector3d::Zero();
 };
 
 // Motions prescribed as functions of time (gait-type and measured activities, MODEL.md §3
@@ -174,6 +186,9 @@ struct TimedMotion {
   CubicSpline foot_heel_rise_deg;   // foot about the ground pivot, + lifts the heel (about -Z)
   CubicSpline tibia_lean_deg;       // tibia relative to the foot, + leans forward (about -Z)
   CubicSpline trunk_flexion_deg;    // pelvis and upper body in ground, + flexes forward (-Z)
+  // The pelvis's rotation about ground Y (SI), + toward the operated side's front (stair
+  // descent); empty: none.
+  CubicSpline pelvis_rotation_deg;
   // Co-contraction as functions of the trial's clock, N; empty: the polynomials of flexion.
   CubicSpline hamstrings_force_N, gastrocnemius_force_N;
   // The foot pivots about the heel (p_FootoHeel_Foot at Model::p_WoGround_W) before
@@ -290,6 +305,10 @@ struct Model {
   Eigen::Vector3d p_ToAnkle_T = Eigen::Vector3d::Zero();   // ankle centre in the tibia, m
   Eigen::Vector3d p_WoGround_W = Eigen::Vector3d::Zero();  // foot-ground point in ground, m
   Eigen::Vector3d p_FootoGround_Foot = Eigen::Vector3d::Zero();
+  // The toes' joint on the foot (the metatarsal heads' contact under the sole), m: the toes turn
+  // about it, flat on the ground while the heel is up and with the foot while its toes are up
+  // (engine/kinematics.cc).
+  Eigen::Vector3d p_FootoToes_Foot = Eigen::Vector3d::Zero();
   // Surgical placement of the tray in the tibia: the tray frame, which is the insert's when the
   // bearing has not turned (a fixed bearing never does).
   Eigen::Matrix3d R_TI = Eigen::Matrix3d::Identity();

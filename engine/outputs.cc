@@ -409,19 +409,26 @@ std::vector<Outcome> DeriveOutcomes(const Model& model, const SimulationResult& 
   };
   const size_t imax = std::max_element(f.begin(), f.end()) - f.begin();
   out.push_back({"max_flexion_deg", f[imax], "deg", "maximum knee flexion reached"});
+  // From the start to maximum flexion; an activity that starts at its maximum and extends
+  // (chair rise, stair ascent) from its end, so that the sign is always that of flexing.
+  const size_t i0 = imax == 0 ? f.size() - 1 : 0;
   auto excursion = [&](const char* name) {
     const std::vector<double>& v = series(name);
-    return v[imax] - v[0];
+    return v[imax] - v[i0];
   };
   out.push_back({"lateral_ap_excursion_mm", excursion("lateral_ap_mm"), "mm",
-                 "lateral low point AP change from the start to maximum flexion (- = posterior)"});
+                 "lateral low point AP change from the start (the end, for an activity that "
+                 "starts at its maximum flexion) to maximum flexion (- = posterior)"});
   out.push_back({"medial_ap_excursion_mm", excursion("medial_ap_mm"), "mm",
-                 "medial low point AP change from the start to maximum flexion (- = posterior)"});
+                 "medial low point AP change from the start (the end, for an activity that "
+                 "starts at its maximum flexion) to maximum flexion (- = posterior)"});
   {
     const std::vector<double>& a = series("axial_rotation_deg");
-    const auto [lo, hi] = std::minmax_element(a.begin(), a.begin() + imax + 1);
+    const size_t first = std::min(i0, imax), last = std::max(i0, imax);
+    const auto [lo, hi] = std::minmax_element(a.begin() + first, a.begin() + last + 1);
     out.push_back({"axial_rotation_range_deg", *hi - *lo, "deg",
-                   "range of axial rotation from the start to maximum flexion"});
+                   "range of axial rotation between the start (the end, for an activity that "
+                   "starts at its maximum flexion) and maximum flexion"});
   }
   // Paradoxical anterior sliding: forward motion of a low point while flexing.
   for (const char* side : {"lateral", "medial"}) {

@@ -183,6 +183,11 @@ int SolveInTurn(const Model& model, Workspace& ws, const Unknowns<N>& a, double 
 // housing and box walls, with no ligament about it) and a Newton step is either unbounded or
 // reversed by the contact it meets. It ends where Newton can take over: z and r at the state
 // of the smallest residual met. Returns the iterations taken.
+// The quadriceps force the sign search may reach, body weights: twice the largest a knee
+// carries in the activities (deep flexion, 5-8 BW). An equilibrium beyond it balances the
+// quadriceps against stretched ligaments (a false one), and the search stops short of it.
+constexpr double kMaxQuadricepsBW = 15.0;
+
 template <int N>
 int RelaxBySign(const Model& model, Workspace& ws, const Unknowns<N>& a, double flexion,
                 int max_iterations, typename Unknowns<N>::Vector& z,
@@ -211,7 +216,7 @@ int RelaxBySign(const Model& model, Workspace& ws, const Unknowns<N>& a, double 
       zc[i] += sign * step[i];
       sign_prev[i] = sign;
     }
-    zc[0] = std::max(0.0, zc[0]);
+    zc[0] = std::clamp(zc[0], 0.0, kMaxQuadricepsBW * model.body_weight_N);
     rc = Residual(model, ws, a, zc, flexion);
     if (!rc.allFinite()) break;
     if (rc.norm() < r.norm()) {

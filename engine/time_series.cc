@@ -7,25 +7,40 @@
 
 namespace genu {
 
-CubicSpline::CubicSpline(const std::vector<double>& t, const std::vector<double>& y)
+CubicSpline::CubicSpline(const std::vector<double>& t, const std::vector<double>& y,
+                         double start_slope, double end_slope)
     : t_(t), a_(y) {
   const int n = static_cast<int>(t.size());
   assert(n >= 2 && y.size() == t.size());
-  // Second derivatives m_i from the tridiagonal continuity conditions (Thomas algorithm),
-  // natural ends m_0 = m_{n-1} = 0.
-  std::vector<double> h(n - 1), m(n, 0.0), diag(n, 1.0), rhs(n, 0.0), upper(n, 0.0);
+  // Second derivatives m_i from the tridiagonal continuity conditions (Thomas algorithm). A
+  // natural end has m = 0; an end clamped to slope s has 2 h m_0 + h m_1 = 6 ((y_1 - y_0) / h - s)
+  // (and its mirror at the other end).
+  std::vector<double> h(n - 1), m(n, 0.0), diag(n, 1.0), rhs(n, 0.0), upper(n, 0.0), lower(n, 0.0);
   for (int i = 0; i + 1 < n; ++i) h[i] = t[i + 1] - t[i];
+  if (!std::isnan(start_slope)) {
+    diag[0] = 2.0 * h[0];
+    upper[0] = h[0];
+    rhs[0] = 6.0 * ((y[1] - y[0]) / h[0] - start_slope);
+  }
   for (int i = 1; i + 1 < n; ++i) {
-    const double lower = h[i - 1];
+    lower[i] = h[i - 1];
     diag[i] = 2.0 * (h[i - 1] + h[i]);
     upper[i] = h[i];
     rhs[i] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
-    // Eliminate the lower entry with row i - 1 (row 0 is m_0 = 0: diag 1, upper 0).
-    const double w = lower / diag[i - 1];
+  }
+  if (!std::isnan(end_slope)) {
+    lower[n - 1] = h[n - 2];
+    diag[n - 1] = 2.0 * h[n - 2];
+    rhs[n - 1] = 6.0 * (end_slope - (y[n - 1] - y[n - 2]) / h[n - 2]);
+  }
+  // Forward elimination of each lower entry with the row above, then back substitution.
+  for (int i = 1; i < n; ++i) {
+    const double w = lower[i] / diag[i - 1];
     diag[i] -= w * upper[i - 1];
     rhs[i] -= w * rhs[i - 1];
   }
-  for (int i = n - 2; i >= 1; --i) m[i] = (rhs[i] - upper[i] * m[i + 1]) / diag[i];
+  m[n - 1] = rhs[n - 1] / diag[n - 1];
+  for (int i = n - 2; i >= 0; --i) m[i] = (rhs[i] - upper[i] * m[i + 1]) / diag[i];
   b_.resize(n - 1);
   c_.resize(n - 1);
   d_.resize(n - 1);

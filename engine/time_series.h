@@ -14,6 +14,7 @@
 // are padded with an odd reflection of the signal so the filter does not start from zero.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 namespace genu {
@@ -22,7 +23,11 @@ class CubicSpline {
  public:
   CubicSpline() = default;
   // t strictly increasing, at least two samples (checked by the caller; asserted here).
-  CubicSpline(const std::vector<double>& t, const std::vector<double>& y);
+  // Natural ends (zero second derivative), or an end clamped to a given slope (y per unit t):
+  // a NaN slope leaves that end natural.
+  CubicSpline(const std::vector<double>& t, const std::vector<double>& y,
+              double start_slope = std::numeric_limits<double>::quiet_NaN(),
+              double end_slope = std::numeric_limits<double>::quiet_NaN());
 
   bool empty() const { return t_.empty(); }
   double t_front() const { return t_.front(); }

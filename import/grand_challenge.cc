@@ -272,13 +272,17 @@ GrandChallengeImport ImportGrandChallenge(const std::string& dir_in,
   s << "\n# Hip: thigh 0.245 H on F's Y; ankle: shank 0.246 H from the femur origin (Winter 2009); "
        "foot-ground point scaled.\n[subject.landmarks]\nhip_center_femur_mm = "
     << Mm3(hip) << "\nankle_center_tibia_mm = " << Mm3(ankle) << "\nfoot_ground_point_foot_mm = "
-    << Mm3(ref_mm("subject.landmarks.foot_ground_point_foot_mm")) << "\n";
+    << Mm3(ref_mm("subject.landmarks.foot_ground_point_foot_mm"))
+    << "\ntoes_joint_foot_mm = " << Mm3(ref_mm("subject.landmarks.toes_joint_foot_mm")) << "\n";
   s << "\n# Segments: the reference subject's mass fractions (MODEL.md 3); COM and radii of "
        "gyration "
        "scaled by height.\n";
   for (const std::string& seg : reference.Children("subject.segments")) {
     const std::string p = "subject.segments." + seg;
-    s << "[" << p << "]\nmass_fraction = " << reference.Text(p + ".mass_fraction")
+    // The toes are a share of the foot (model/build_segments.cc), the others of the body.
+    const std::string share = seg == "toes" ? "foot_mass_share" : "mass_fraction";
+    s << "[" << p << "]\n"
+      << share << " = " << reference.Text(p + "." + share)
       << "\ncom_mm = " << Mm3(ref_mm(p + ".com_mm"))
       << "\ngyration_radii_mm = " << Mm3(ref_mm(p + ".gyration_radii_mm")) << "\n";
   }

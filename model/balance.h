@@ -20,7 +20,10 @@
 // 17.8 % + 32.1 % of the body mass). In a two-footed bend the other leg mirrors this one
 // about the sagittal plane, so its centre of mass has the same AP position and the
 // whole-body centre of mass's AP position is the model's. The pelvis mass is taken without a
-// torso-mass factor (flexion-driven activities have no weight-shift windows).
+// torso-mass factor in a flexion-driven activity (it has no weight-shift windows); a
+// time-driven one's (activity.trunk = "balanced" in data/activities/timed.toml) counts the
+// factor of each instant, so that in single support the stance leg's share of the upper body
+// is balanced over its foot.
 //
 // For a flexion-driven activity (activity.trunk = "balanced") the builder solves θ on a grid
 // of knee flexion at the nominal pose (the initial placement with its flexion replaced) and
@@ -46,13 +49,16 @@ struct TrunkBalance {
 
 // The trunk flexion that puts the model's centre of mass target_m ahead of the midfoot along
 // ground X (0: over it) at coordinates q (the trunk polynomial of `model` is not read).
-TrunkBalance SolveBalancedTrunk(const Model& model, const VectorQ& q, double target_m = 0.0);
+// At activity time t (time-driven activities: the poses and the torso-mass factor of that
+// instant; a flexion-driven activity's poses do not depend on it).
+TrunkBalance SolveBalancedTrunk(const Model& model, const VectorQ& q, double target_m = 0.0,
+                                double t = 0.0);
 
 // The model's centre of mass ahead of the midfoot (m) at which the weights above the knee
 // (femur, patella, pelvis and upper body) balance about the knee centre (the femur origin)
 // along ground X, at coordinates q: with the centre of mass further forward the weights extend
 // the knee, which the quadriceps cannot hold (docs/deep_knee_bend.md §8).
-double KneeNeutralCentreOfMass(const Model& model, const VectorQ& q);
+double KneeNeutralCentreOfMass(const Model& model, const VectorQ& q, double t = 0.0);
 
 // The model's centre of mass ahead of the midfoot along ground X (m) at coordinates q, with
 // the pelvis at the model's prescribed trunk (no torso-mass factor).

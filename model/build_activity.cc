@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "engine/ground_reaction.h"
@@ -16,6 +17,8 @@ namespace genu {
 namespace build {
 namespace {
 
+[[noreturn]] void Reject(const Config& c, const std::string& key, const std::string& rule);
+
 // A flexion-driven activity (deep knee bend): the ramp and the polynomials of flexion.
 void ReadFlexionActivity(const Config& c, Model& m) {
   m.driver = ActivityDriver::kFlexion;
@@ -23,7 +26,9 @@ void ReadFlexionActivity(const Config& c, Model& m) {
   f.start_deg = c.Number("activity.start_flexion_deg");
   f.end_deg = c.Number("activity.end_flexion_deg");
   f.duration_s = c.Number("activity.duration_s");
-  f.blend_s = c.Number("activity.blend_s", 0.0, f.duration_s / 2);
+  f.turn_around = c.Bool("activity.turn_around");
+  f.return_deg = c.Number("activity.return_flexion_deg");
+  f.blend_s = c.Number("activity.blend_s", 0.0, f.duration_s / (f.turn_around ? 4 : 2));
   PrescribedMotion& pm = m.motion;
   pm.tibia_lean_deg = ParsePolynomial(c, "activity.tibia_lean_poly_deg");
   // The trunk: the polynomial as given, or (balanced) solved once the pose is placed.
@@ -38,7 +43,16 @@ void ReadFlexionActivity(const Config& c, Model& m) {
   pm.foot_rotation_deg[0] = ParsePolynomial(c, "activity.foot_rotation_x_poly_deg");
   pm.foot_rotation_deg[1] = ParsePolynomial(c, "activity.foot_rotation_y_poly_deg");
   pm.foot_rotation_deg[2] = ParsePolynomial(c, "activity.foot_rotation_z_poly_deg");
-  ReadMusclesAndController(c, m);
+  pm.heel_lift_deg = c.Number("activity.heel_lift.angle_deg");
+  pm.heel_lift_start_deg = c.Number("activity.heel_lift.start_flexion_deg");
+  pm.heel_lift_full_deg = c.Number("activity.heel_lift.full_flexion_deg");
+  if (pm.heel_lift_deg != 0.0 && !(pm.heel_lift_full_deg > pm.heel_lift_start_deg)) {
+    Reject(c, "activity.heel_lift.full_flexion_deg",
+           "must lie above activity.heel_lift.start_flexion_deg (the lift grows between them)");
+  }
+  pm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMetresPerMm;
+  ReadCoContractionPolynomials(c, m);
+  ReadController(c, m);
 }
 
 // "<source>: <key> = <value>: <rule>" for a key whose value breaks a rule found here.
@@ -212,6 +226,115 @@ void ReadEmgCoContraction(const Config& c, Model& m, double start, double end) {
   }
 }
 
+constexpr double kNever = 1e300;  // a switch time that never comes
+
+// The time-driven foot's pivots (TimedMotion): the heel at the ground origin until switch_s
+// (activity clock; kNever: no switch), the forefoot from then on, left where the foot puts it
+// at the switch (the foot's pose at trial time at_trial_s) so that the pose stays continuous.
+// A switch at the start (0) is a forefoot-first contact (stair descent): the forefoot point is
+// the pivot at the origin.
+void SetFootPivots(const Config& c, double switch_s, double at_trial_s, Model& m) {
+  TimedMotion& tm = m.timed;
+  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMetresPerMm;
+  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMetresPerMm;
+  tm.pivot_switch_s = switch_s;
+  if (switch_s <= 0.0) {
+    tm.p_WoForefoot_W = m.p_WoGround_W;
+    return;
+  }
+  const Eigen::Matrix3d R_WFoot = ToEigen(RotZ(-tm.foot_heel_rise_deg(at_trial_s) * kRadPerDeg));
+  const Eigen::Vector3d p_WoFoot_W = m.p_WoGround_W - R_WFoot * tm.p_FootoHeel_Foot;
+  tm.p_WoForefoot_W = p_WoFoot_W + R_WFoot * tm.p_FootoForefoot_Foot;
+}
+
+// Upper-body weight shift (MODEL.md §5.5): key holds pairs [start, end, ...] in `unit`; each is
+// (value + offset) * scale s of activity time.
+void ReadTorsoMass(const Config& c, const std::string& key, const char* unit, double offset,
+                   double scale, Model& m) {
+  const std::vector<double> windows = c.Numbers(key);
+  if (windows.size() % 2 != 0) {
+    Reject(c, key, std::string("expected pairs [start, end, start, end, ...] of ") + unit);
+  }
+  for (size_t i = 0; i < windows.size(); i += 2) {
+    if (windows[i + 1] <= windows[i]) Reject(c, key, "every window must end after it starts");
+    m.torso_mass.windows_s.push_back(
+        {(windows[i] + offset) * scale, (windows[i + 1] + offset) * scale});
+  }
+  m.torso_mass.factor = c.Number("activity.torso_mass.factor");
+  m.torso_mass.ramp_s = c.Number("activity.torso_mass.ramp_s");
+}
+
+// A curve over activity %: pairs [pct, value, ...] from 0 to 100 % as a C2 cubic spline of
+// activity time (s) through them. It starts at rest (zero slope: the settled start), and ends
+// at rest with rest_at_end; otherwise its end is natural.
+CubicSpline PctTable(const Config& c, const std::string& key, double duration_s, bool rest_at_end) {
+  const std::vector<double> v = c.Numbers(key);
+  if (v.size() % 2 != 0 || v.size() < 4) {
+    Reject(c, key, "expected pairs [activity %, value, ...], at least two");
+  }
+  if (v.front() != 0.0 || v[v.size() - 2] != 100.0) {
+    Reject(c, key, "the table must run from 0 to 100 % of the activity");
+  }
+  std::vector<double> t, y;
+  for (size_t i = 0; i < v.size(); i += 2) {
+    if (!t.empty() && !(v[i] > v[i - 2])) Reject(c, key, "activity % must increase strictly");
+    t.push_back(v[i] / 100.0 * duration_s);
+    y.push_back(v[i + 1]);
+  }
+  return CubicSpline(t, y, 0.0, rest_at_end ? 0.0 : std::numeric_limits<double>::quiet_NaN());
+}
+
+// A synthetic time-driven activity from tables over activity % (stair descent and ascent,
+// gait; docs/activities.md): the desired flexion, the tibia's lean and the trunk's flexion in
+// ground, the heel rise, the pelvis's rotation about SI, the co-contraction, the foot's pivots
+// and the torso-mass windows. The tibia's lean on the foot is its lean in ground less the heel
+// rise, resampled every 0.25 % of the activity.
+void ReadTableActivity(const Config& c, Model& m) {
+  m.driver = ActivityDriver::kTime;
+  TimedMotion& tm = m.timed;
+  tm.trial_start_s = 0.0;
+  const double T = c.Number("activity.duration_s");
+  const bool rest = c.Bool("activity.ends_at_rest");
+  auto table = [&](const char* name) {
+    return PctTable(c, std::string("activity.") + name, T, rest);
+  };
+  tm.desired_flexion_deg = table("flexion_table_pct_deg");
+  tm.foot_heel_rise_deg = table("heel_rise_table_pct_deg");
+  tm.trunk_flexion_deg = table("trunk_flexion_table_pct_deg");  // replaced when balanced
+  const std::string trunk = c.String("activity.trunk");
+  if (trunk != "prescribed" && trunk != "balanced") {
+    c.Problem("activity.trunk",
+              "valid values are \"prescribed\" (activity.trunk_flexion_table_pct_deg) and "
+              "\"balanced\" (the centre of mass over the midfoot at every instant)");
+  }
+  if (!c.Numbers("activity.pelvis_rotation_table_pct_deg").empty()) {
+    tm.pelvis_rotation_deg = table("pelvis_rotation_table_pct_deg");
+  }
+  tm.hamstrings_force_N = table("hamstrings_table_pct_N");
+  tm.gastrocnemius_force_N = table("gastrocnemius_table_pct_N");
+  const CubicSpline lean_in_ground = table("tibia_lean_table_pct_deg");
+  constexpr int kSamples = 400;
+  std::vector<double> t(kSamples + 1), lean(kSamples + 1);
+  for (int i = 0; i <= kSamples; ++i) {
+    t[i] = T * i / kSamples;
+    lean[i] = lean_in_ground(t[i]) - tm.foot_heel_rise_deg(t[i]);
+  }
+  const double end_rate = lean_in_ground.Evaluate(T).rate - tm.foot_heel_rise_deg.Evaluate(T).rate;
+  tm.tibia_lean_deg = CubicSpline(t, lean, 0.0, end_rate);
+
+  const double pivot_switch_pct = c.Number("activity.foot.pivot_switch_pct");
+  const bool switches = pivot_switch_pct >= 0.0 && pivot_switch_pct <= 100.0;
+  SetFootPivots(c, switches ? pivot_switch_pct / 100.0 * T : kNever,
+                switches ? pivot_switch_pct / 100.0 * T : T, m);
+  ReadTorsoMass(c, "activity.torso_mass.windows_pct", "activity %", 0.0, T / 100.0, m);
+
+  m.flexion.start_deg = tm.desired_flexion_deg(0.0);
+  m.flexion.end_deg = tm.desired_flexion_deg(T);
+  m.flexion.duration_s = T;
+  m.flexion.blend_s = 0.0;
+  ReadController(c, m);
+}
+
 // A time-driven activity from a measured trial (MODEL.md §7): the knee flexion the controller
 // tracks, the tibia's lean on the foot from the ankle angle, the foot's heel rise (optional
 // second table) and the pelvis's flexion in ground from the sagittal chain
@@ -303,32 +426,12 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
   tm.trunk_flexion_deg = CubicSpline(time, trunk);
 
   // Foot pivots: the heel at the ground origin, then the forefoot from the switch on.
-  tm.p_FootoHeel_Foot = c.Vector3("activity.foot.heel_point_mm") * kMetresPerMm;
-  tm.p_FootoForefoot_Foot = c.Vector3("activity.foot.forefoot_point_mm") * kMetresPerMm;
   const double pivot_switch = c.Number("activity.foot.pivot_switch_s");
-  tm.pivot_switch_s = pivot_switch > start ? pivot_switch - start : 1e300;
-  if (pivot_switch > end) tm.pivot_switch_s = 1e300;
-  {
-    const double heel_rad = -tm.foot_heel_rise_deg(std::min(pivot_switch, end)) * kRadPerDeg;
-    const Eigen::Matrix3d R_WFoot = ToEigen(RotZ(heel_rad));
-    const Eigen::Vector3d p_WoFoot_W = m.p_WoGround_W - R_WFoot * tm.p_FootoHeel_Foot;
-    tm.p_WoForefoot_W = p_WoFoot_W + R_WFoot * tm.p_FootoForefoot_Foot;
-  }
+  SetFootPivots(c, pivot_switch > start && pivot_switch <= end ? pivot_switch - start : kNever,
+                std::min(pivot_switch, end), m);
 
   // Upper-body weight shift windows (trial clock in the file, activity clock in the model).
-  const std::vector<double> windows = c.Numbers("activity.torso_mass.windows_s");
-  if (windows.size() % 2 != 0) {
-    Reject(c, "activity.torso_mass.windows_s",
-           "expected pairs [start, end, start, end, ...] of trial time, s");
-  }
-  for (size_t i = 0; i < windows.size(); i += 2) {
-    if (windows[i + 1] <= windows[i]) {
-      Reject(c, "activity.torso_mass.windows_s", "every window must end after it starts");
-    }
-    m.torso_mass.windows_s.push_back({windows[i] - start, windows[i + 1] - start});
-  }
-  m.torso_mass.factor = c.Number("activity.torso_mass.factor");
-  m.torso_mass.ramp_s = c.Number("activity.torso_mass.ramp_s");
+  ReadTorsoMass(c, "activity.torso_mass.windows_s", "trial time, s", -start, 1.0, m);
 
   // Co-contraction tables [t0, F0, t1, F1, ...] of trial time (s) and force (N).
   for (const char* group : {"hamstrings", "gastrocnemius"}) {
@@ -358,18 +461,26 @@ void ReadMeasuredActivity(const Config& c, Model& m) {
   m.flexion.end_deg = tm.desired_flexion_deg(end);
   m.flexion.duration_s = end - start;
   m.flexion.blend_s = 0.0;
-  ReadMusclesAndController(c, m);
+  ReadCoContractionPolynomials(c, m);
+  ReadController(c, m);
   ReadGroundLoad(c, m, start, end);
 }
 
 }  // namespace
 
 void ReadActivity(const Config& c, Model& m) {
-  const std::string type = c.String("activity.type");
-  if (type == "measured") {
+  const std::string driver = c.String("activity.driver");
+  if (driver == "measured") {
     ReadMeasuredActivity(c, m);
-  } else {
+  } else if (driver == "tables") {
+    ReadTableActivity(c, m);
+  } else if (driver == "flexion") {
     ReadFlexionActivity(c, m);
+  } else {
+    c.Problem("activity.driver",
+              "valid values are \"flexion\" (a ramp of knee flexion, prescribed motions as "
+              "polynomials of it), \"tables\" (curves over activity %) and \"measured\" (a "
+              "trial's kinematics); each activity template sets its own");
   }
   if (m.controller.feedforward && m.load != ActivityLoad::kGroundReaction) {
     c.Problem("activity.controller.feedforward",
@@ -381,8 +492,10 @@ void ReadActivity(const Config& c, Model& m) {
 void SetBalancedTrunk(const Config& c, Model& m) {
   constexpr double kMarginDeg = 5.0, kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0;
   constexpr double kFitToleranceDeg = 0.1, kMaxFitErrorDeg = 0.5, kSmoothingM = 10e-3;
-  const double lo = std::min(m.flexion.start_deg, m.flexion.end_deg) - kMarginDeg;
-  const double hi = std::max(m.flexion.start_deg, m.flexion.end_deg) + kMarginDeg;
+  const FlexionProfile& f = m.flexion;
+  const double last = f.turn_around ? f.return_deg : f.end_deg;
+  const double lo = std::min({f.start_deg, f.end_deg, last}) - kMarginDeg;
+  const double hi = std::max({f.start_deg, f.end_deg, last}) + kMarginDeg;
   const int n = static_cast<int>(std::ceil(hi - lo)) + 1;
   std::vector<double> flexion(n), trunk(n);
   VectorQ q = m.q_initial;
@@ -420,6 +533,37 @@ void SetBalancedTrunk(const Config& c, Model& m) {
   m.motion.trunk_flexion_deg = fit.polynomial;
 }
 
+void SetBalancedTimedTrunk(const Config& c, Model& m) {
+  constexpr double kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0, kSmoothingM = 10e-3;
+  constexpr int kSamples = 200;  // every 0.5 % of the activity
+  const double T = m.flexion.duration_s;
+  std::vector<double> t(kSamples + 1), trunk(kSamples + 1);
+  VectorQ q = m.q_initial;
+  for (int i = 0; i <= kSamples; ++i) {
+    t[i] = T * i / kSamples;
+    q[kKneeFlexion] = m.timed.desired_flexion_deg(t[i]) * kRadPerDeg;
+    const double neutral = KneeNeutralCentreOfMass(m, q, t[i]);
+    const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
+    const TrunkBalance balance = SolveBalancedTrunk(m, q, target, t[i]);
+    trunk[i] = balance.trunk_deg;
+    if (!(trunk[i] >= kMinTrunkDeg && trunk[i] <= kMaxTrunkDeg)) {
+      std::ostringstream rule;
+      rule << "at " << 100.0 * i / kSamples << " % of the activity no trunk flexion within ["
+           << kMinTrunkDeg << ", " << kMaxTrunkDeg
+           << "] deg brings the centre of mass over the midfoot (";
+      if (std::isnan(trunk[i])) {
+        rule << "the upper body's centre of mass would have to lie " << balance.reach_ratio
+             << " times its distance from the hip ahead of it";
+      } else {
+        rule << "it needs " << trunk[i] << " deg";
+      }
+      rule << "); use \"prescribed\" with activity.trunk_flexion_table_pct_deg";
+      Reject(c, "activity.trunk", rule.str());
+    }
+  }
+  m.timed.trunk_flexion_deg = CubicSpline(t, trunk);
+}
+
 void SetActivityReferences(Model& m) {
   std::array<Mat3<double>, kNumBodies> R;
   std::array<Vec3<double>, kNumBodies> p;
@@ -427,9 +571,12 @@ void SetActivityReferences(Model& m) {
   m.hip_spring.z0_m = p[kPelvis].z;
 }
 
-void ReadMusclesAndController(const Config& c, Model& m) {
+void ReadCoContractionPolynomials(const Config& c, Model& m) {
   m.hamstrings_force_N = ParsePolynomial(c, "activity.hamstrings_poly_N");
   m.gastrocnemius_force_N = ParsePolynomial(c, "activity.gastrocnemius_poly_N");
+}
+
+void ReadController(const Config& c, Model& m) {
   ControllerGains& g = m.controller;
   g.period_s = c.Number("activity.controller.period_s");
   g.kp_N_per_deg = c.Number("activity.controller.kp_N_per_deg");

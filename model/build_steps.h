@@ -43,11 +43,16 @@ void ReadSegments(const Config& c, Model& m);
 // structure), and the muscles (subject.ligaments, .muscles).
 void ReadSoftTissue(const Config& c, Model& m);
 
-// What every activity has: co-contraction polynomials, the quadriceps controller's gains, the
-// posture moments and the contralateral hip spring.
-void ReadMusclesAndController(const Config& c, Model& m);
+// The co-contraction as polynomials of knee flexion (activity.hamstrings_poly_N and
+// gastrocnemius_poly_N: the flexion-driven and measured activities).
+void ReadCoContractionPolynomials(const Config& c, Model& m);
 
-// The activity: its driver (flexion- or time-driven), prescribed motions and loading.
+// What every activity has: the quadriceps controller's gains, the posture moments and the
+// contralateral hip spring.
+void ReadController(const Config& c, Model& m);
+
+// The activity: its driver (activity.driver: "flexion", "tables" over activity %, or
+// "measured"), prescribed motions and loading.
 void ReadActivity(const Config& c, Model& m);
 
 // activity.trunk = "balanced" (model/balance.h): the trunk flexion that keeps the centre of
@@ -61,6 +66,13 @@ void ReadActivity(const Config& c, Model& m);
 // neutral point (KneeNeutralCentreOfMass), with a smooth minimum of width 10 mm between the
 // two. The kinematics reads the fit as the prescribed trunk.
 void SetBalancedTrunk(const Config& c, Model& m);
+
+// activity.trunk = "balanced" for an activity of tables (data/activities/timed.toml): the trunk
+// flexion that keeps the centre of mass over the midfoot at each instant (or over the knee's
+// neutral point where that lies behind it, as SetBalancedTrunk), with the instant's torso-mass
+// factor, solved every 0.5 % of the activity at the initial placement with the desired
+// flexion of the instant, and splined in time.
+void SetBalancedTimedTrunk(const Config& c, Model& m);
 
 // Reference positions the activity needs from the initial pose: the hip spring's rest point.
 void SetActivityReferences(Model& m);

@@ -94,8 +94,12 @@ Model BuildModel(const Config& c, SharedParts* shared) {
     m.q_initial_on_groove =
         PlaceComponents(placement, geometry, m, m.flexion.start_deg * kRadPerDeg, &m.q_extension);
     m.q_reference = reference_pose.placed ? m.q_extension : reference_pose.q;
-    if (m.driver == ActivityDriver::kFlexion && c.String("activity.trunk") == "balanced") {
-      SetBalancedTrunk(c, m);
+    if (c.Has("activity.trunk") && c.String("activity.trunk") == "balanced") {
+      if (m.driver == ActivityDriver::kFlexion) {
+        SetBalancedTrunk(c, m);
+      } else {
+        SetBalancedTimedTrunk(c, m);
+      }
     }
     SetSlackLengths(m);
     SetActivityReferences(m);

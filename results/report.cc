@@ -49,36 +49,57 @@ std::string Quoted(const std::string& s) {
 
 }  // namespace
 
-std::vector<ReportPlot> StandardPlots(const RunRecord& run) {
+ReportX ChooseReportX(const std::vector<RunRecord>& runs, ReportX requested) {
+  if (requested != ReportX::kAuto) return requested;
+  constexpr double kTurnBackDeg = 0.5;
+  for (const RunRecord& run : runs) {
+    const Channel* f = run.Find("flexion_deg");
+    if (!f || f->values.empty()) continue;
+    // Monotone either way: the largest retreat from the running maximum, and from the minimum.
+    double hi = f->values.front(), lo = hi, down = 0.0, up = 0.0;
+    for (double v : f->values) {
+      if (!std::isfinite(v)) continue;
+      hi = std::max(hi, v);
+      lo = std::min(lo, v);
+      down = std::max(down, hi - v);
+      up = std::max(up, v - lo);
+    }
+    if (std::min(down, up) > kTurnBackDeg) return ReportX::kActivityPct;
+  }
+  return ReportX::kFlexion;
+}
+
+std::vector<ReportPlot> StandardPlots(const RunRecord& run, ReportX x) {
+  const std::string X = x == ReportX::kActivityPct ? "activity_pct" : "flexion_deg";
   std::vector<ReportPlot> plots = {
       {"condylar_ap",
        "Condylar AP translation of the femoral low points",
-       "flexion_deg",
+       X,
        {"lateral_ap_mm", "medial_ap_mm"},
        "AP position on the tray (mm, + anterior)"},
       {"axial_rotation",
        "Axial rotation",
-       "flexion_deg",
+       X,
        {"axial_rotation_deg"},
        "tibial internal rotation (deg)"},
       {"tibiofemoral_force",
        "Tibiofemoral contact force",
-       "flexion_deg",
+       X,
        {"tf_lateral_force_N", "tf_medial_force_N", "tf_total_force_N"},
        "force (N)"},
       {"patellofemoral_force",
        "Patellofemoral contact force",
-       "flexion_deg",
+       X,
        {"patellofemoral_force_N"},
        "force (N)"},
-      {"quadriceps_force", "Quadriceps force", "flexion_deg", {"quadriceps_force_N"}, "force (N)"},
+      {"quadriceps_force", "Quadriceps force", X, {"quadriceps_force_N"}, "force (N)"},
       {"flexion_tracking",
        "Knee flexion against its desired profile",
        "activity_pct",
        {"flexion_deg", "flexion_desired_deg"},
        "flexion (deg)"},
   };
-  ReportPlot ligaments{"ligament_forces", "Ligament bundle forces", "flexion_deg", {}, "force (N)"};
+  ReportPlot ligaments{"ligament_forces", "Ligament bundle forces", X, {}, "force (N)"};
   for (const Channel& c : run.channels) {
     if (c.name.rfind("ligament_", 0) == 0 && c.name.size() > 8 &&
         c.name.compare(c.name.size() - 8, 8, "_force_N") == 0) {
@@ -90,7 +111,7 @@ std::vector<ReportPlot> StandardPlots(const RunRecord& run) {
 }
 
 void WriteReport(const std::vector<RunRecord>& runs, const std::vector<std::string>& labels,
-                 const std::string& folder) {
+                 const std::string& folder, ReportX x) {
   if (runs.empty()) throw std::runtime_error("no runs to report");
   std::error_code ec;
   fs::create_directories(folder, ec);
@@ -105,7 +126,7 @@ void WriteReport(const std::vector<RunRecord>& runs, const std::vector<std::stri
   }
 
   // One gnuplot script draws every plot twice: PNG (pngcairo) and SVG.
-  const std::vector<ReportPlot> plots = StandardPlots(runs[0]);
+  const std::vector<ReportPlot> plots = StandardPlots(runs[0], ChooseReportX(runs, x));
   // A plotted channel without one finite sample leaves gnuplot nothing to draw: name them.
   std::string empty;
   for (size_t r = 0; r < runs.size(); ++r) {

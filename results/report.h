@@ -21,13 +21,22 @@ struct ReportPlot {
   std::string y_label;
 };
 
-// The standard plots against flexion (MODEL.md §10): LAP and MAP, axial rotation,
-// tibiofemoral (lateral, medial, total), patellofemoral and quadriceps forces, ligaments.
-std::vector<ReportPlot> StandardPlots(const RunRecord& run);
+// The x-axis of the standard plots: knee flexion, or activity % for the activities whose
+// flexion is not monotone (stance phases, squat to rise), where a curve over flexion folds.
+enum class ReportX { kAuto, kFlexion, kActivityPct };
+
+// kAuto: flexion when every run's flexion channel is monotone (it never turns back by more
+// than 0.5 deg), activity % otherwise.
+ReportX ChooseReportX(const std::vector<RunRecord>& runs, ReportX requested);
+
+// The standard plots (MODEL.md §10) against x: LAP and MAP, axial rotation, tibiofemoral
+// (lateral, medial, total), patellofemoral and quadriceps forces, ligaments; the flexion
+// tracking is always against activity %.
+std::vector<ReportPlot> StandardPlots(const RunRecord& run, ReportX x = ReportX::kFlexion);
 
 // Writes the report; throws std::runtime_error naming what failed (folder, gnuplot).
 // labels name the runs in legends (one per run).
 void WriteReport(const std::vector<RunRecord>& runs, const std::vector<std::string>& labels,
-                 const std::string& folder);
+                 const std::string& folder, ReportX x = ReportX::kAuto);
 
 }  // namespace genu

@@ -33,6 +33,9 @@ genu_test(simulate_tests SOURCES simulate_test.cc LIBS genu_model LABELS physics
 # Every implant family's deep knee bend and its signature (docs/implants.md).
 genu_test(implant_families_tests SOURCES implant_families_test.cc LIBS genu_model LABELS physics)
 
+# The activities of MODEL.md §7 (docs/activities.md): each run, and their elements by hand.
+genu_test(activities_tests SOURCES activities_test.cc LIBS genu_model LABELS physics)
+
 # A short measured-motion run on the shared Grand Challenge data (skips without them).
 genu_test(measured_simulate_tests SOURCES measured_simulate_test.cc LIBS genu_calibrate LABELS physics)
 

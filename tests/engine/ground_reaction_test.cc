@@ -78,7 +78,7 @@ TEST(GroundReaction, BottomUpNewtonEulerAgainstStatics) {
   ASSERT_LT(ws.body[kTibia].a_bias_Bcm_W.norm(), 1e-12);
   double mass = 0.0;
   Eigen::Vector3d moment_cm = Eigen::Vector3d::Zero();
-  for (int b : {kFoot, kTibia, kInsert}) {
+  for (int b : {kFoot, kToes, kTibia, kInsert}) {
     mass += model.bodies[b].mass_kg;
     moment_cm += model.bodies[b].mass_kg * ws.body[b].p_WoBcm_W;
   }

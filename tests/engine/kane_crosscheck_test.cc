@@ -77,6 +77,8 @@ Model BodiesModel() {
   m.bodies[kPatella] =
       Body(0.4, {-0.01, 0.005, 0.002}, Inertia(1e-4, 2e-4, 1.5e-4, 1e-5, 2e-5, 0.0));
   m.bodies[kPelvis] = Body(25.0, {0.02, 0.3, -0.08}, Inertia(1.2, 0.4, 1.1, 0.05, 0.03, 0.02));
+  m.bodies[kToes] = Body(0.15, {0.02, 0.01, 0.003}, Inertia(2e-5, 5e-5, 5e-5, 1e-6, 0.0, 0.0));
+  m.p_FootoToes_Foot = Eigen::Vector3d(0.13, -0.06, 0.01);
   m.p_WoGround_W = Eigen::Vector3d(0.01, 0.0, 0.02);
   m.p_FootoGround_Foot = Eigen::Vector3d(0.0, -0.05, 0.0);  // ankle centre at (0.01, 0.05, 0.02)
   m.p_ToAnkle_T = Eigen::Vector3d(0.005, -0.38, 0.003);
@@ -303,6 +305,12 @@ Model FullModel(bool foot_moves) {
     m.motion.foot_rotation_deg[1].c = {0.0, -0.02};
     m.motion.foot_rotation_deg[2].c = {0.0, 0.1, -2e-4, 1e-6};
     m.motion.foot_start_flexion_deg = -30.0;  // moving at every state tested
+    // The heel lifts about the forefoot while the toes stay flat: the toes then move with q
+    // unlike the foot.
+    m.motion.heel_lift_deg = 15.0;
+    m.motion.heel_lift_start_deg = -60.0;
+    m.motion.heel_lift_full_deg = 200.0;
+    m.motion.p_FootoForefoot_Foot = m.p_FootoToes_Foot;
   }
   m.q_initial.head<kKnee>() << 0.35, 0.02, -0.03, 0.001, 0.03, 0.002, 0.2, 0.05, -0.04, 0.045, 0.01,
       0.003;

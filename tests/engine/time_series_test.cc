@@ -82,6 +82,28 @@ TEST(CubicSpline, TaylorNumbersCarryRateAndAcceleration) {
   }
 }
 
+// Clamped ends take the slopes given and still pass through every sample with C2 joins; a
+// cubic polynomial is reproduced exactly by the spline clamped to its own end slopes (a
+// natural spline would bend it at the ends).
+TEST(CubicSpline, ClampedEndsTakeTheirSlopesAndReproduceACubic) {
+  auto cubic = [](double t) { return 1.0 - 2.0 * t + 0.5 * t * t + 0.25 * t * t * t; };
+  auto slope = [](double t) { return -2.0 + t + 0.75 * t * t; };
+  std::vector<double> t, y;
+  for (int i = 0; i <= 6; ++i) {
+    t.push_back(0.3 * i + 0.05 * (i % 2));
+    y.push_back(cubic(t.back()));
+  }
+  const CubicSpline clamped(t, y, slope(t.front()), slope(t.back()));
+  for (double x = t.front(); x <= t.back(); x += 0.013) {
+    EXPECT_NEAR(clamped(x), cubic(x), 1e-12) << x;
+    EXPECT_NEAR(clamped.Evaluate(x).rate, slope(x), 1e-11) << x;
+  }
+  const CubicSpline start_at_rest(t, y, 0.0);
+  EXPECT_NEAR(start_at_rest.Evaluate(t.front()).rate, 0.0, 1e-12);
+  EXPECT_NEAR(start_at_rest.Evaluate(t.back()).accel, 0.0, 1e-9);  // the other end natural
+  for (size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(start_at_rest(t[i]), y[i], 1e-12) << i;
+}
+
 TEST(CubicSpline, TwoSamplesAreAStraightLine) {
   const CubicSpline spline({1.0, 3.0}, {2.0, 6.0});
   EXPECT_DOUBLE_EQ(spline(2.0), 4.0);

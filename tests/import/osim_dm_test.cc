@@ -182,23 +182,41 @@ std::map<std::string, std::vector<double>> ReferenceSegments(const std::string& 
   return out;
 }
 
+// genu's foot and toes bodies composed, flat, in the foot frame.
+BodyInertia WholeFoot(const Model& m) {
+  const BodyInertia& f = m.bodies[kFoot];
+  const BodyInertia& t = m.bodies[kToes];
+  const Eigen::Vector3d c_t = m.p_FootoToes_Foot + t.p_BoBcm_B;
+  BodyInertia w;
+  w.mass_kg = f.mass_kg + t.mass_kg;
+  w.p_BoBcm_B = (f.mass_kg * f.p_BoBcm_B + t.mass_kg * c_t) / w.mass_kg;
+  auto point = [](const Eigen::Vector3d& r) {
+    return Eigen::Matrix3d(r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  };
+  w.inertia_Bcm_B = f.inertia_Bcm_B + f.mass_kg * point(f.p_BoBcm_B - w.p_BoBcm_B) +
+                    t.inertia_Bcm_B + t.mass_kg * point(c_t - w.p_BoBcm_B);
+  return w;
+}
+
 TEST(OsimImport, ComposedSegmentsMatchTheIndependentReference) {
   SKIP_WITHOUT_DM();
   if (!PythonWithNumpy()) GTEST_SKIP() << "GENU_PYTHON ('" << GENU_PYTHON << "') lacks numpy";
   const std::map<std::string, std::vector<double>> ref = ReferenceSegments(DmModel());
   ASSERT_EQ(ref.size(), 2u) << "the reference script failed";
   const Model& m = Dm().model;
-  // The foot (talus + calcaneus + toes) in the talus frame; the pelvis segment carries half the
-  // head-arms-trunk mass with the whole's COM and radii, in the pelvis frame at the hip centre.
-  const std::pair<int, const char*> segments[] = {{kFoot, "foot"}, {kPelvis, "hat"}};
+  // The foot (talus + calcaneus + toes) in the talus frame: genu's foot and toes bodies
+  // together, flat (model/build_segments.cc splits the toes off the segment); the pelvis segment
+  // carries half the head-arms-trunk mass with the whole's COM and radii, in the pelvis frame at
+  // the hip centre.
+  const std::pair<BodyInertia, const char*> segments[] = {{WholeFoot(m), "foot"},
+                                                          {m.bodies[kPelvis], "hat"}};
   for (const auto& [body, name] : segments) {
     const std::vector<double>& r = ref.at(name);
-    const double share = body == kPelvis ? 0.5 : 1.0;
-    EXPECT_NEAR(m.bodies[body].mass_kg, share * r[0], 1e-9) << name;
+    const double share = std::string(name) == "hat" ? 0.5 : 1.0;
+    EXPECT_NEAR(body.mass_kg, share * r[0], 1e-9) << name;
     for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(m.bodies[body].p_BoBcm_B[i], r[1 + i], 1e-9) << name << " COM " << i;
-      EXPECT_NEAR(m.bodies[body].inertia_Bcm_B(i, i), share * r[4 + i], 1e-9)
-          << name << " inertia " << i;
+      EXPECT_NEAR(body.p_BoBcm_B[i], r[1 + i], 1e-9) << name << " COM " << i;
+      EXPECT_NEAR(body.inertia_Bcm_B(i, i), share * r[4 + i], 1e-9) << name << " inertia " << i;
     }
   }
 }
@@ -246,8 +264,9 @@ TEST(OsimImport, SegmentsLandmarksMusclesAndWrapFromTheModel) {
   EXPECT_NEAR(m.bodies[kFemur].mass_kg, 9.34239977, 1e-9);
   EXPECT_NEAR(m.bodies[kTibia].mass_kg, 2.99427025, 1e-9);
   EXPECT_NEAR(m.bodies[kPatella].mass_kg, 0.4494863, 1e-9);
-  // talus + calcn + toes.
-  EXPECT_NEAR(m.bodies[kFoot].mass_kg, 0.04149104 + 1.13869862 + 0.18209958, 1e-9);
+  // talus + calcn + toes: genu's foot and toes bodies together.
+  EXPECT_NEAR(m.bodies[kFoot].mass_kg + m.bodies[kToes].mass_kg,
+              0.04149104 + 1.13869862 + 0.18209958, 1e-9);
   // The femur's own inertia (0.1765, 0.0362015, 0.1765 kg m^2 about its COM, femur_r axes),
   // seen from genu's femoral frame (its diagonal: genu keeps radii of gyration).
   const OsimImport& im = dm.imported;

@@ -47,6 +47,35 @@ std::string Read(const fs::path& p) {
   return s.str();
 }
 
+// The x-axis: flexion while every run's flexion is monotone (a bend, a chair rise), activity %
+// once one turns back by more than 0.5 deg (squat to rise, a stance phase); --x overrides it.
+TEST(Report, ChoosesActivityPercentWhenFlexionTurnsBack) {
+  RunRecord bend = SyntheticRun(1.0);
+  EXPECT_EQ(ChooseReportX({bend}, ReportX::kAuto), ReportX::kFlexion);
+  RunRecord rise = bend;  // 120 -> 0: monotone the other way
+  for (Channel& c : rise.channels) {
+    if (c.name == "flexion_deg") std::reverse(c.values.begin(), c.values.end());
+  }
+  EXPECT_EQ(ChooseReportX({bend, rise}, ReportX::kAuto), ReportX::kFlexion);
+  RunRecord squat = bend;  // down and back up
+  for (Channel& c : squat.channels) {
+    if (c.name != "flexion_deg") continue;
+    const size_t n = c.values.size();
+    for (size_t i = n / 2; i < n; ++i) c.values[i] = c.values[n - 1 - i];
+  }
+  EXPECT_EQ(ChooseReportX({bend, squat}, ReportX::kAuto), ReportX::kActivityPct);
+  RunRecord jitter = bend;  // a 0.3 deg wobble is no turn
+  for (Channel& c : jitter.channels) {
+    if (c.name == "flexion_deg") c.values[100] -= 0.3 + (c.values[100] - c.values[99]);
+  }
+  EXPECT_EQ(ChooseReportX({jitter}, ReportX::kAuto), ReportX::kFlexion);
+  EXPECT_EQ(ChooseReportX({squat}, ReportX::kFlexion), ReportX::kFlexion);
+  EXPECT_EQ(ChooseReportX({bend}, ReportX::kActivityPct), ReportX::kActivityPct);
+  for (const ReportPlot& p : StandardPlots(squat, ReportX::kActivityPct)) {
+    EXPECT_EQ(p.x_channel, "activity_pct") << p.file;
+  }
+}
+
 TEST(Report, WritesPlotsWithCurvesCsvAndIndex) {
   const fs::path dir = fs::temp_directory_path() / "genu_report_test";
   fs::remove_all(dir);
