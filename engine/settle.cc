@@ -275,7 +275,9 @@ void SettleOver(const Model& model, Workspace& ws, SettleResult& result) {
       Vector zr = z_start, rr;
       result.iterations += RelaxBySign(model, ws, a, flexion, 4000, zr, rr);
       if (!Converged(rr)) result.iterations += Solve(model, ws, a, flexion, false, 50, zr, rr);
-      if (rr.norm() < rs.norm()) {
+      // Taken only when it settles: where it does not either, the Newton searches' best state
+      // stands (a measured heel strike's, docs/validation.md), as before this search existed.
+      if (Converged(rr)) {
         zs = zr;
         rs = rr;
         in_turn = false;
