@@ -101,8 +101,7 @@ void BodyPoses(const Model& model, const S* q, S t, std::array<Mat3<S>, kNumBodi
       const S toes = 0.5 * (up - sqrt(up * up + S(w * w))) + S(0.5 * w);
       R_WB[kToes] = RotZ(-toes);
     } else {
-      R_WB[kToes] = R_WB[kFoot];
-      if (model.motion.heel_lift_deg != 0.0) R_WB[kToes] = R_foot_flat;
+      R_WB[kToes] = R_foot_flat;
     }
     p_WoBo_W[kToes] = p_WoMtp_W;
   }

@@ -489,9 +489,39 @@ void ReadActivity(const Config& c, Model& m) {
   }
 }
 
+namespace {
+
+// The balanced trunk (deg) at coordinates q and activity time t, for a centre of mass over the
+// midfoot or, where that lies behind it, over the knee's neutral point (joined by a smooth
+// minimum kSmoothingM wide); refused, naming `where` (the grid point) and the prescribed
+// alternative `prescribed_key`, when no trunk within [-30, 90] deg reaches it.
+double BalancedTrunkDeg(const Config& c, const Model& m, const VectorQ& q, double t,
+                        const std::string& where, const char* prescribed_key) {
+  constexpr double kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0, kSmoothingM = 10e-3;
+  const double neutral = KneeNeutralCentreOfMass(m, q, t);
+  const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
+  const TrunkBalance balance = SolveBalancedTrunk(m, q, target, t);
+  const double trunk = balance.trunk_deg;
+  if (!(trunk >= kMinTrunkDeg && trunk <= kMaxTrunkDeg)) {
+    std::ostringstream rule;
+    rule << "at " << where << " no trunk flexion within [" << kMinTrunkDeg << ", " << kMaxTrunkDeg
+         << "] deg brings the centre of mass over the midfoot (";
+    if (std::isnan(trunk)) {
+      rule << "the upper body's centre of mass would have to lie " << balance.reach_ratio
+           << " times its distance from the hip ahead of it";
+    } else {
+      rule << "it needs " << trunk << " deg";
+    }
+    rule << "); use \"prescribed\" with " << prescribed_key;
+    Reject(c, "activity.trunk", rule.str());
+  }
+  return trunk;
+}
+
+}  // namespace
+
 void SetBalancedTrunk(const Config& c, Model& m) {
-  constexpr double kMarginDeg = 5.0, kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0;
-  constexpr double kFitToleranceDeg = 0.1, kMaxFitErrorDeg = 0.5, kSmoothingM = 10e-3;
+  constexpr double kMarginDeg = 5.0, kFitToleranceDeg = 0.1, kMaxFitErrorDeg = 0.5;
   const FlexionProfile& f = m.flexion;
   const double last = f.turn_around ? f.return_deg : f.end_deg;
   const double lo = std::min({f.start_deg, f.end_deg, last}) - kMarginDeg;
@@ -502,24 +532,9 @@ void SetBalancedTrunk(const Config& c, Model& m) {
   for (int i = 0; i < n; ++i) {
     flexion[i] = lo + (hi - lo) * i / (n - 1);
     q[kKneeFlexion] = flexion[i] * kRadPerDeg;
-    const double neutral = KneeNeutralCentreOfMass(m, q);
-    const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
-    const TrunkBalance balance = SolveBalancedTrunk(m, q, target);
-    trunk[i] = balance.trunk_deg;
-    if (!(trunk[i] >= kMinTrunkDeg && trunk[i] <= kMaxTrunkDeg)) {
-      std::ostringstream rule;
-      rule << "at " << flexion[i] << " deg of knee flexion no trunk flexion within ["
-           << kMinTrunkDeg << ", " << kMaxTrunkDeg
-           << "] deg brings the centre of mass over the midfoot (";
-      if (std::isnan(trunk[i])) {
-        rule << "the upper body's centre of mass would have to lie " << balance.reach_ratio
-             << " times its distance from the hip ahead of it";
-      } else {
-        rule << "it needs " << trunk[i] << " deg";
-      }
-      rule << "); use \"prescribed\" with activity.trunk_flexion_poly_deg";
-      Reject(c, "activity.trunk", rule.str());
-    }
+    std::ostringstream where;
+    where << flexion[i] << " deg of knee flexion";
+    trunk[i] = BalancedTrunkDeg(c, m, q, 0.0, where.str(), "activity.trunk_flexion_poly_deg");
   }
   const PolynomialCurveFit fit = FitPolynomialCurve(flexion, trunk, kFitToleranceDeg, 10);
   if (fit.max_error > kMaxFitErrorDeg) {
@@ -534,7 +549,6 @@ void SetBalancedTrunk(const Config& c, Model& m) {
 }
 
 void SetBalancedTimedTrunk(const Config& c, Model& m) {
-  constexpr double kMinTrunkDeg = -30.0, kMaxTrunkDeg = 90.0, kSmoothingM = 10e-3;
   constexpr int kSamples = 200;  // every 0.5 % of the activity
   const double T = m.flexion.duration_s;
   std::vector<double> t(kSamples + 1), trunk(kSamples + 1);
@@ -542,24 +556,9 @@ void SetBalancedTimedTrunk(const Config& c, Model& m) {
   for (int i = 0; i <= kSamples; ++i) {
     t[i] = T * i / kSamples;
     q[kKneeFlexion] = m.timed.desired_flexion_deg(t[i]) * kRadPerDeg;
-    const double neutral = KneeNeutralCentreOfMass(m, q, t[i]);
-    const double target = 0.5 * (neutral - std::hypot(neutral, kSmoothingM));  // min(0, neutral)
-    const TrunkBalance balance = SolveBalancedTrunk(m, q, target, t[i]);
-    trunk[i] = balance.trunk_deg;
-    if (!(trunk[i] >= kMinTrunkDeg && trunk[i] <= kMaxTrunkDeg)) {
-      std::ostringstream rule;
-      rule << "at " << 100.0 * i / kSamples << " % of the activity no trunk flexion within ["
-           << kMinTrunkDeg << ", " << kMaxTrunkDeg
-           << "] deg brings the centre of mass over the midfoot (";
-      if (std::isnan(trunk[i])) {
-        rule << "the upper body's centre of mass would have to lie " << balance.reach_ratio
-             << " times its distance from the hip ahead of it";
-      } else {
-        rule << "it needs " << trunk[i] << " deg";
-      }
-      rule << "); use \"prescribed\" with activity.trunk_flexion_table_pct_deg";
-      Reject(c, "activity.trunk", rule.str());
-    }
+    std::ostringstream where;
+    where << 100.0 * i / kSamples << " % of the activity";
+    trunk[i] = BalancedTrunkDeg(c, m, q, t[i], where.str(), "activity.trunk_flexion_table_pct_deg");
   }
   m.timed.trunk_flexion_deg = CubicSpline(t, trunk);
 }
